@@ -1,0 +1,78 @@
+#pragma once
+// KdTree: exact nearest-neighbour search over a 3D or 2D point set, backed by nanoflann behind a pimpl
+// (DESIGN rule 5: nanoflann is only included from src/search/kd_tree.cpp).
+// The tree copies the points it indexes, so it owns its data and outlives the source cloud safely.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rpk/core/parallel.hpp"
+#include "rpk/core/point_cloud.hpp"
+
+namespace rpk {
+
+/// One neighbour: index into the indexed set and squared Euclidean distance.
+struct Neighbor {
+  std::uint32_t index;
+  float squared_distance;
+};
+
+/// Neighbour lists of a batch of queries in CSR form: neighbours of query q are
+/// indices[offsets[q] .. offsets[q+1]), sorted by increasing distance.
+struct NeighborLists {
+  std::vector<std::size_t> offsets;   ///< size = queries + 1
+  std::vector<std::uint32_t> indices;
+  std::vector<float> squared_distances;
+  std::size_t num_queries() const { return offsets.empty() ? 0 : offsets.size() - 1; }
+  std::size_t count(std::size_t q) const { return offsets[q + 1] - offsets[q]; }
+};
+
+struct KdTreeSettings {
+  int leaf_size = 16;  ///< max points per leaf; 10-20 is fastest for k = 10..50
+  int num_threads = 0; ///< threads for the batched queries (0 = all)
+};
+
+template <int Dim>
+class KdTreeT {
+ public:
+  using Point = Eigen::Matrix<float, Dim, 1>;
+
+  explicit KdTreeT(std::vector<Point> points, const KdTreeSettings& settings = {});
+  ~KdTreeT();
+  KdTreeT(KdTreeT&&) noexcept;
+  KdTreeT& operator=(KdTreeT&&) noexcept;
+  KdTreeT(const KdTreeT&) = delete;
+  KdTreeT& operator=(const KdTreeT&) = delete;
+
+  std::size_t size() const;
+  const std::vector<Point>& points() const;
+
+  /// k nearest neighbours, sorted by distance; fewer when the set is smaller than k.
+  std::vector<Neighbor> knn(const Point& query, std::size_t k) const;
+  /// Nearest neighbour; returns false when the tree is empty.
+  bool nearest(const Point& query, Neighbor& out) const;
+  /// All neighbours within `radius` (not squared), sorted by distance.
+  std::vector<Neighbor> radius(const Point& query, float radius) const;
+  /// Hybrid: neighbours within `radius`, at most max_k of them (the closest), sorted.
+  std::vector<Neighbor> hybrid(const Point& query, float radius, std::size_t max_k) const;
+
+  /// Batched, parallel versions. Deterministic for any thread count.
+  NeighborLists knn_batch(const std::vector<Point>& queries, std::size_t k) const;
+  NeighborLists radius_batch(const std::vector<Point>& queries, float radius) const;
+  NeighborLists hybrid_batch(const std::vector<Point>& queries, float radius, std::size_t max_k) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  KdTreeSettings settings_;
+};
+
+using KdTree = KdTreeT<3>;
+using KdTree2 = KdTreeT<2>;
+
+extern template class KdTreeT<3>;
+extern template class KdTreeT<2>;
+
+}  // namespace rpk

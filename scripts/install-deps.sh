@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs every Debian package rpk's build, tests, demo and benchmarks need. Idempotent: when all
+# packages are already present it does nothing (no apt-get update, no network).
+# Usage: scripts/install-deps.sh            (everything)
+set -euo pipefail
+
+packages=(
+  # toolchain and build
+  build-essential cmake pkg-config ccache
+  # core libraries
+  libeigen3-dev libnanoflann-dev libtbb-dev zlib1g-dev libpng-dev
+  # CLI and formats
+  libcli11-dev nlohmann-json3-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # simulation: ray casting and physics
+  libembree-dev libbullet-dev
+  # plots and renders
+  libcairo2-dev
+  # browser viewer tests
+  chromium nodejs npm
+  # benchmark peers (and oracle scripts) run side by side with rpk
+  libpcl-dev python3-open3d python3-numpy python3-scipy python3-matplotlib libopencv-contrib-dev python3-opencv
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,39 @@
+#include "testing/shared_data.hpp"
+
+#include <cstdlib>
+
+namespace rpk::test {
+
+std::filesystem::path shared_data_dir() {
+  if (const char* env = std::getenv("RPK_SHARED_DATA")) {
+    std::filesystem::path p(env);
+    if (std::filesystem::is_directory(p)) return p;
+  }
+  std::filesystem::path fallback = std::filesystem::current_path() / ".." / "shared" / "data";
+  if (std::filesystem::is_directory(fallback)) return fallback;
+  return {};
+}
+
+std::filesystem::path shared_data(const std::string& relative) {
+  const auto dir = shared_data_dir();
+  if (dir.empty()) return {};
+  auto p = dir / relative;
+  return std::filesystem::exists(p) ? p : std::filesystem::path{};
+}
+
+std::filesystem::path scratch_dir(const std::string& name) {
+  std::filesystem::path base;
+  if (const char* env = std::getenv("RPK_BINARY_DIR")) base = std::filesystem::path(env) / "test-scratch";
+  else base = std::filesystem::temp_directory_path() / "rpk-test-scratch";
+  auto dir = base / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::filesystem::path rpk_binary() {
+  if (const char* env = std::getenv("RPK_BINARY_DIR")) return std::filesystem::path(env) / "apps" / "rpk" / "rpk";
+  return std::filesystem::current_path() / "build" / "apps" / "rpk" / "rpk";
+}
+
+}  // namespace rpk::test
