@@ -15,7 +15,8 @@ function(rpk_add_module name)
 endfunction()
 
 function(rpk_set_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  # -Wno-restrict: GCC 12 false positive on std::string appends at -O2 (GCC PR 105329).
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-restrict)
   if(RPK_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

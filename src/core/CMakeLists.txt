@@ -7,5 +7,6 @@ rpk_add_module(core
     parallel.cpp
     random.cpp
     triangle_mesh.cpp
+    trajectory.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS TBB::tbb)

@@ -1,0 +1,8 @@
+set(RPK_FEATURES_TEST_SOURCES)
+file(GLOB _frags CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/*.cmake)
+foreach(f IN LISTS _frags)
+  include(${f})
+endforeach()
+if(RPK_FEATURES_TEST_SOURCES)
+  rpk_add_test(test_features SOURCES ${RPK_FEATURES_TEST_SOURCES} LIBS rpk_features rpk_io)
+endif()

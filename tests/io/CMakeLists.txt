@@ -1,0 +1,5 @@
+set(RPK_IO_TEST_SOURCES test_atomic_file.cpp)
+include(${CMAKE_CURRENT_LIST_DIR}/clouds.cmake OPTIONAL)
+include(${CMAKE_CURRENT_LIST_DIR}/sequences.cmake OPTIONAL)
+include(${CMAKE_CURRENT_LIST_DIR}/laser.cmake OPTIONAL)
+rpk_add_test(test_io SOURCES ${RPK_IO_TEST_SOURCES} LIBS rpk_io)

@@ -1,0 +1,8 @@
+set(RPK_REGISTRATION_TEST_SOURCES)
+file(GLOB _frags CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/*.cmake)
+foreach(f IN LISTS _frags)
+  include(${f})
+endforeach()
+if(RPK_REGISTRATION_TEST_SOURCES)
+  rpk_add_test(test_registration SOURCES ${RPK_REGISTRATION_TEST_SOURCES} LIBS rpk_registration rpk_io)
+endif()
