@@ -8,5 +8,6 @@ rpk_add_module(core
     random.cpp
     triangle_mesh.cpp
     trajectory.cpp
+    umeyama.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS TBB::tbb)

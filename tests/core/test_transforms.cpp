@@ -54,3 +54,28 @@ TEST(Transforms, Se2ComposeInverseAndLift) {
   EXPECT_NEAR(e.x, ab.x, 1e-12);
   EXPECT_NEAR(e.y, ab.y, 1e-12);
 }
+
+#include "rpk/core/umeyama.hpp"
+
+TEST(Umeyama, RecoversKnownSimilarityAndRejectsDegenerate) {
+  const Isometry3d T = test::random_transform(2.0, 3.0, 21);
+  std::vector<Eigen::Vector3d> src, dst;
+  const auto cloud = test::random_cloud(50, 1.0f, 4);
+  for (const auto& p : cloud.positions) {
+    src.push_back(p.cast<double>());
+    dst.push_back(2.5 * (T.linear() * p.cast<double>()) + T.translation());
+  }
+  auto rigid = umeyama(src, dst, true);
+  ASSERT_TRUE(rigid);
+  EXPECT_NEAR(rigid->scale, 2.5, 1e-9);
+  EXPECT_LT((rigid->rotation - T.linear()).norm(), 1e-9);
+  EXPECT_LT((rigid->translation - T.translation()).norm(), 1e-9);
+  std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  EXPECT_FALSE(umeyama(line, line));
+  std::vector<Eigen::Vector2d> a = {{0, 0}, {1, 0}, {0, 2}}, b;
+  const SE2 P{0.4, -1.0, 0.8};
+  for (auto& p : a) b.push_back(P * p);
+  auto t2 = umeyama(a, b);
+  ASSERT_TRUE(t2);
+  EXPECT_NEAR(std::atan2(t2->rotation(1, 0), t2->rotation(0, 0)), 0.8, 1e-9);
+}
