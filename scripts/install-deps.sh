@@ -23,8 +23,24 @@ packages=(
   libpcl-dev python3-open3d python3-numpy python3-scipy python3-matplotlib libopencv-contrib-dev python3-opencv
 )
 
+# npm packages of the browser viewer (three.js, embedded into rpk at build time; playwright-core for the
+# headless-Chromium viewer test), pinned by src/viz/viewer/package-lock.json. Idempotent: npm ci runs
+# only when node_modules is missing or older than the lock file. node_modules is never committed.
+install_npm_packages() {
+  local dir
+  dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/src/viz/viewer"
+  if [ ! -f "$dir/node_modules/.package-lock.json" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
+    echo "install-deps: npm ci --prefix src/viz/viewer"
+    npm ci --prefix "$dir" --no-audit --no-fund --loglevel=error
+  else
+    echo "install-deps: npm packages of src/viz/viewer present"
+  fi
+}
+
 missing=()
 for p in "${packages[@]}"; do
+  # nodejs builds that bundle npm (e.g. NodeSource's) conflict with Debian's npm package: npm on PATH is enough.
+  if [ "$p" = npm ] && command -v npm >/dev/null 2>&1; then continue; fi
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$p")
   fi
@@ -32,6 +48,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
+  install_npm_packages
   exit 0
 fi
 
@@ -40,3 +57,4 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 $SUDO apt-get update -qq
 DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_npm_packages

@@ -27,4 +27,16 @@ void write_point_cloud(const std::filesystem::path& path, const PointCloud& clou
 /// True if read_point_cloud knows the extension.
 bool is_point_cloud_extension(const std::filesystem::path& path);
 
+/// What a cloud or mesh file is, from its extension and header (the payload is not parsed).
+struct FileFormatInfo {
+  std::string format;    ///< "PLY", "PCD", "XYZ", "XYZN", "XYZRGB", "CSV", "PTS", "STL", "OBJ"
+  std::string encoding;  ///< "ascii", "binary_little_endian", "binary_big_endian", "binary" (PCD/STL), "binary_compressed"
+  bool is_mesh = false;  ///< STL, OBJ, or PLY with a non-empty face element
+};
+/// Throws IoError / ParseError for unreadable files or bad headers, InvalidArgument for unknown extensions.
+FileFormatInfo describe_file(const std::filesystem::path& path);
+/// Encoding by name: "ascii", "binary" (= binary_little_endian), "binary_little_endian",
+/// "binary_big_endian", "compressed" / "binary_compressed". Throws InvalidArgument otherwise.
+Encoding encoding_from_name(const std::string& name);
+
 }  // namespace rpk::io

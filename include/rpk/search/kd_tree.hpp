@@ -2,6 +2,9 @@
 // KdTree: exact nearest-neighbour search over a 3D or 2D point set, backed by nanoflann behind a pimpl
 // (DESIGN rule 5: nanoflann is only included from src/search/kd_tree.cpp).
 // The tree copies the points it indexes, so it owns its data and outlives the source cloud safely.
+// Non-finite points (NaN / Inf) are kept in points() so indices stay aligned with the input, but they
+// are not indexed and are never returned. Ties in distance are broken by the smaller index, so every
+// query has exactly one answer (the k smallest (squared_distance, index) pairs).
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -47,7 +50,10 @@ class KdTreeT {
   KdTreeT& operator=(const KdTreeT&) = delete;
 
   std::size_t size() const;
+  /// Number of finite (indexed) points; size() - num_indexed() points were skipped as NaN / Inf.
+  std::size_t num_indexed() const;
   const std::vector<Point>& points() const;
+  const KdTreeSettings& settings() const { return settings_; }
 
   /// k nearest neighbours, sorted by distance; fewer when the set is smaller than k.
   std::vector<Neighbor> knn(const Point& query, std::size_t k) const;
@@ -58,10 +64,23 @@ class KdTreeT {
   /// Hybrid: neighbours within `radius`, at most max_k of them (the closest), sorted.
   std::vector<Neighbor> hybrid(const Point& query, float radius, std::size_t max_k) const;
 
+  /// Allocation-free versions for hot loops: write at most k (or max_k) neighbours to `out` (which must
+  /// have room for them), sorted, and return how many were written.
+  std::size_t knn(const Point& query, std::size_t k, Neighbor* out) const;
+  std::size_t hybrid(const Point& query, float radius, std::size_t max_k, Neighbor* out) const;
+  /// Radius search into a reused vector (cleared first), sorted by distance.
+  void radius(const Point& query, float radius, std::vector<Neighbor>& out) const;
+
   /// Batched, parallel versions. Deterministic for any thread count.
   NeighborLists knn_batch(const std::vector<Point>& queries, std::size_t k) const;
   NeighborLists radius_batch(const std::vector<Point>& queries, float radius) const;
   NeighborLists hybrid_batch(const std::vector<Point>& queries, float radius, std::size_t max_k) const;
+  /// k-NN of the indexed points themselves (query i = points()[i]); a point is its own first neighbour.
+  /// Non-finite points get an empty list.
+  NeighborLists knn_self(std::size_t k) const;
+  /// Indices of the indexed points in the tree's leaf order: neighbours in space are close in this
+  /// order, so visiting queries in it keeps the search cache-warm.
+  std::vector<std::uint32_t> spatial_order() const;
 
  private:
   struct Impl;
@@ -71,6 +90,9 @@ class KdTreeT {
 
 using KdTree = KdTreeT<3>;
 using KdTree2 = KdTreeT<2>;
+
+/// k-d tree over cloud.positions (copies them).
+KdTree build_kd_tree(const PointCloud& cloud, const KdTreeSettings& settings = {});
 
 extern template class KdTreeT<3>;
 extern template class KdTreeT<2>;

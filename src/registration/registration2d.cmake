@@ -1,0 +1,2 @@
+# 2D ICP (point-to-point, point-to-line) on SE(2).
+list(APPEND RPK_REGISTRATION_SOURCES ${CMAKE_CURRENT_LIST_DIR}/icp_2d.cpp)

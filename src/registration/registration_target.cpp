@@ -1,0 +1,158 @@
+// Target-side ICP preprocessing: finite-point compaction, k-d tree, normals, GICP covariances
+// (Segal 2009) and tangent-plane intensity gradients (Park 2017, Eq. (10)).
+#include "rpk/registration/registration_target.hpp"
+
+#include <cmath>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "rpk/core/error.hpp"
+#include "rpk/core/parallel.hpp"
+#include "rpk/features/normals.hpp"
+
+namespace rpk::registration {
+
+std::vector<Eigen::Matrix3f> gicp_covariances(const PointCloud& cloud, const KdTree& tree, int k, double epsilon,
+                                              int num_threads, std::vector<Eigen::Vector3f>* normals_out) {
+  if (k < 3) throw InvalidArgument("covariance_neighbors must be >= 3, got " + std::to_string(k));
+  const std::size_t n = cloud.size();
+  std::vector<Eigen::Matrix3f> cov(n);
+  if (normals_out) normals_out->assign(n, Eigen::Vector3f::Zero());
+  parallel_for(
+      n,
+      [&](std::size_t b, std::size_t e) {
+        std::vector<Neighbor> nb;
+        for (std::size_t i = b; i < e; ++i) {
+          nb = tree.knn(cloud.positions[i], std::size_t(k));
+          Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+          for (const auto& m : nb) mean += tree.points()[m.index].cast<double>();
+          mean /= double(std::max<std::size_t>(1, nb.size()));
+          Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+          for (const auto& m : nb) {
+            const Eigen::Vector3d d = tree.points()[m.index].cast<double>() - mean;
+            c += d * d.transpose();
+          }
+          if (nb.size() < 3) {
+            // Too few neighbours for a plane: isotropic covariance (no preferred direction).
+            cov[i] = Eigen::Matrix3f::Identity();
+            if (normals_out) (*normals_out)[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+            continue;
+          }
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c);
+          const Eigen::Matrix3d V = es.eigenvectors();  // ascending eigenvalues
+          const Eigen::Vector3d lambda(epsilon, 1.0, 1.0);
+          cov[i] = (V * lambda.asDiagonal() * V.transpose()).cast<float>();
+          if (normals_out) (*normals_out)[i] = V.col(0).cast<float>();
+        }
+      },
+      {num_threads, 256});
+  return cov;
+}
+
+std::vector<float> color_intensities(const PointCloud& cloud) {
+  std::vector<float> out(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) out[i] = (cloud.colors[i].x() + cloud.colors[i].y() + cloud.colors[i].z()) / 3.0f;
+  return out;
+}
+
+std::vector<Eigen::Vector3f> color_gradients(const PointCloud& cloud, const KdTree& tree, const std::vector<float>& intensity,
+                                             int k, int num_threads) {
+  if (!cloud.has_normals()) throw InvalidArgument("color_gradients: the cloud needs normals");
+  if (intensity.size() != cloud.size()) throw InvalidArgument("color_gradients: one intensity per point expected");
+  const std::size_t n = cloud.size();
+  std::vector<Eigen::Vector3f> grad(n, Eigen::Vector3f::Zero());
+  parallel_for(
+      n,
+      [&](std::size_t b, std::size_t e) {
+        std::vector<Neighbor> nb;
+        for (std::size_t i = b; i < e; ++i) {
+          const Eigen::Vector3d nrm = cloud.normals[i].cast<double>();
+          if (!nrm.allFinite()) continue;
+          nb = tree.knn(cloud.positions[i], std::size_t(std::max(k, 4)));
+          const Eigen::Vector3d p = cloud.positions[i].cast<double>();
+          // Eq. (10): least squares d^T u_k ~ C(p_k) - C(p) over the neighbours projected onto the
+          // tangent plane, plus the constraint d . n = 0 (weighted like the data rows).
+          Eigen::Matrix3d A = double(nb.size()) * nrm * nrm.transpose();
+          Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+          for (const auto& m : nb) {
+            if (m.index == i) continue;
+            const Eigen::Vector3d d = tree.points()[m.index].cast<double>() - p;
+            const Eigen::Vector3d u = d - nrm * nrm.dot(d);
+            A += u * u.transpose();
+            rhs += u * double(intensity[m.index] - intensity[i]);
+          }
+          Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
+          if (ldlt.info() == Eigen::Success) {
+            const Eigen::Vector3d g = ldlt.solve(rhs);
+            if (g.allFinite()) grad[i] = g.cast<float>();
+          }
+        }
+      },
+      {num_threads, 256});
+  return grad;
+}
+
+RegistrationTarget::~RegistrationTarget() = default;
+RegistrationTarget::RegistrationTarget(RegistrationTarget&&) noexcept = default;
+RegistrationTarget& RegistrationTarget::operator=(RegistrationTarget&&) noexcept = default;
+
+RegistrationTarget::RegistrationTarget(const PointCloud& cloud, const RegistrationTargetSettings& settings)
+    : camera_(settings.camera), settings_(settings) {
+  if (cloud.empty()) throw InvalidArgument("registration target: the target cloud is empty");
+  cloud.check_consistent();
+  const bool organized = cloud.is_organized();
+  std::vector<std::size_t> keep;
+  keep.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (cloud.positions[i].allFinite()) keep.push_back(i);
+    else if (!organized)
+      throw InvalidArgument("registration target: point " + std::to_string(i) +
+                            " has a non-finite position (unorganized clouds must be finite; use remove_non_finite())");
+  }
+  if (keep.empty()) throw InvalidArgument("registration target: the target cloud has no finite point");
+  if (keep.size() == cloud.size()) {
+    cloud_ = cloud;
+  } else {
+    cloud_.positions.reserve(keep.size());
+    for (auto i : keep) cloud_.positions.push_back(cloud.positions[i]);
+    if (cloud.has_normals()) for (auto i : keep) cloud_.normals.push_back(cloud.normals[i]);
+    if (cloud.has_colors()) for (auto i : keep) cloud_.colors.push_back(cloud.colors[i]);
+  }
+  cloud_.width = cloud_.height = 0;
+  if (organized && camera_) {
+    camera_->validate();
+    if (camera_->width != cloud.width || camera_->height != cloud.height)
+      throw InvalidArgument("registration target: camera is " + std::to_string(camera_->width) + "x" +
+                            std::to_string(camera_->height) + " but the organized cloud is " + std::to_string(cloud.width) +
+                            "x" + std::to_string(cloud.height));
+    pixel_to_index_.assign(cloud.size(), -1);
+    for (std::size_t c = 0; c < keep.size(); ++c) pixel_to_index_[keep[c]] = std::int32_t(c);
+  }
+  tree_ = std::make_unique<KdTree>(cloud_.positions, KdTreeSettings{16, settings.num_threads});
+
+  const bool need_normals = settings.need_normals || settings.need_color_gradients;
+  if (settings.need_covariances) {
+    std::vector<Eigen::Vector3f> cov_normals;
+    covariances_ = gicp_covariances(cloud_, *tree_, settings.covariance_neighbors, settings.covariance_epsilon,
+                                    settings.num_threads, cloud_.has_normals() ? nullptr : &cov_normals);
+    if (!cloud_.has_normals()) cloud_.normals = std::move(cov_normals);  // PCA normals come for free
+  }
+  if (need_normals && !cloud_.has_normals()) {
+    if (!settings.estimate_normals)
+      throw InvalidArgument("registration target: the cost needs target normals but the cloud has none "
+                            "(set estimate_normals / pass --estimate-normals)");
+    NormalSettings ns;
+    ns.k = settings.normal_neighbors;
+    ns.compute_curvature = false;
+    ns.num_threads = settings.num_threads;
+    estimate_normals(cloud_, *tree_, ns);
+  }
+  if (settings.need_color_gradients) {
+    if (!cloud_.has_colors()) throw InvalidArgument("registration target: coloured ICP needs target colours, the cloud has none");
+    intensities_ = color_intensities(cloud_);
+    color_gradients_ = registration::color_gradients(cloud_, *tree_, intensities_, settings.normal_neighbors, settings.num_threads);
+  }
+}
+
+}  // namespace rpk::registration

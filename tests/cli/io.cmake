@@ -1,0 +1,1 @@
+list(APPEND RPK_CLI_TEST_SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli_io.cpp)

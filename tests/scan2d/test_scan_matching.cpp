@@ -1,0 +1,119 @@
+// Pairwise scan matching on synthetic scans with known relative poses, fallbacks, and a real Intel pair.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "room_raycaster.hpp"
+#include "rpk/scan2d/scan_matcher.hpp"
+
+using namespace rpk;
+using namespace rpk::scan2d;
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+struct Pair {
+  ScanFeatures ref, cur;
+  SE2 T_ref_cur;
+};
+
+Pair make_pair(const ScanMatchSettings& s, const SE2& pose_ref, const SE2& T_ref_cur, double noise = 0.005) {
+  const auto walls = test::l_shaped_room();
+  test::RenderSettings rs;
+  rs.noise_sigma = noise;
+  const auto a = test::render_scan(walls, pose_ref, rs);
+  rs.seed = 12;
+  const auto b = test::render_scan(walls, pose_ref * T_ref_cur, rs);
+  return {compute_scan_features(a, s), compute_scan_features(b, s), T_ref_cur};
+}
+}  // namespace
+
+class EveryMatchingMethod : public ::testing::TestWithParam<ScanMatchMethod> {};
+
+TEST_P(EveryMatchingMethod, RecoversKnownRelativePoseFromIdentityGuess) {
+  ScanMatchSettings s;
+  s.method = GetParam();
+  const SE2 truth{0.25, -0.10, 6.0 * kDeg};
+  const auto p = make_pair(s, {1.0, 0.5, 0.3}, truth);
+  if (GetParam() != ScanMatchMethod::icp) {
+    ASSERT_GE(p.cur.segments.size(), 4u);
+  }
+  const auto r = match_scans(p.ref, p.cur, SE2{}, s);
+  EXPECT_FALSE(r.fell_back) << r.message;
+  const SE2 e = truth.inverse() * r.T_ref_cur;
+  const bool icp_refined = GetParam() == ScanMatchMethod::icp || GetParam() == ScanMatchMethod::directional_icp ||
+                           GetParam() == ScanMatchMethod::directional_plicp;
+  const double tol_t = icp_refined ? 0.01 : 0.1, tol_r = icp_refined ? 0.2 : 1.5;  // endpoints move with occlusions
+  EXPECT_LT(std::hypot(e.x, e.y), tol_t) << to_string(GetParam());
+  EXPECT_LT(std::abs(e.theta) / kDeg, tol_r) << to_string(GetParam());
+  if (GetParam() != ScanMatchMethod::icp) {
+    EXPECT_GE(r.endpoint_inliers, 4u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, EveryMatchingMethod,
+                         ::testing::Values(ScanMatchMethod::icp, ScanMatchMethod::endpoints, ScanMatchMethod::directional,
+                                           ScanMatchMethod::directional_icp, ScanMatchMethod::directional_plicp),
+                         [](const auto& info) {
+                           std::string n = to_string(info.param);
+                           for (auto& c : n) {
+                             if (c == '+') c = '_';
+                           }
+                           return n;
+                         });
+
+TEST(ScanMatching, DirectionalPlusIcpRecoversAModerateMotionFromIdentity) {
+  ScanMatchSettings s;
+  s.method = ScanMatchMethod::directional_icp;
+  const SE2 truth{0.4, 0.2, 12.0 * kDeg};
+  const auto p = make_pair(s, {0.0, 0.0, 0.0}, truth);
+  const auto r = match_scans(p.ref, p.cur, SE2{}, s);
+  const SE2 e = truth.inverse() * r.T_ref_cur;
+  EXPECT_LT(std::hypot(e.x, e.y), 0.02);
+  EXPECT_LT(std::abs(e.theta) / kDeg, 0.3);
+}
+
+TEST(ScanMatching, OdometryMethodReturnsThePrior) {
+  ScanMatchSettings s;
+  s.method = ScanMatchMethod::odometry;
+  const auto p = make_pair(s, {}, {0.2, 0.0, 0.0});
+  const SE2 guess{0.19, 0.01, 0.002};
+  const auto r = match_scans(p.ref, p.cur, guess, s);
+  EXPECT_EQ(r.T_ref_cur.x, guess.x);
+  EXPECT_EQ(r.T_ref_cur.theta, guess.theta);
+}
+
+TEST(ScanMatching, TooFewBeamsFallsBackAndSaysSo) {
+  ScanMatchSettings s;
+  auto p = make_pair(s, {}, {0.2, 0.0, 0.0});
+  p.cur.points.points.resize(5);
+  const SE2 guess{0.2, 0.0, 0.0};
+  const auto r = match_scans(p.ref, p.cur, guess, s);
+  EXPECT_TRUE(r.fell_back);
+  EXPECT_EQ(r.reason, FallbackReason::too_few_beams);
+  EXPECT_NE(r.message.find("valid beams"), std::string::npos);
+  EXPECT_EQ(r.T_ref_cur.x, guess.x);
+}
+
+TEST(ScanMatching, FeaturelessCorridorKeepsAlongCorridorMotionFromThePrior) {
+  ScanMatchSettings s;
+  s.method = ScanMatchMethod::directional_plicp;
+  const auto walls = test::corridor(200.0, 2.0);
+  test::RenderSettings rs;
+  rs.range_max = 8.0;  // the corridor ends are out of range: no structure along x
+  const auto a = test::render_scan(walls, {0, 0, 0}, rs);
+  const auto b = test::render_scan(walls, {0.4, 0.05, 2 * kDeg}, rs);
+  const auto fa = compute_scan_features(a, s), fb = compute_scan_features(b, s);
+  const SE2 guess{0.35, 0.0, 0.0};  // the wheel odometry's guess along x
+  const auto r = match_scans(fa, fb, guess, s);
+  EXPECT_TRUE(r.fell_back);
+  EXPECT_EQ(r.reason, FallbackReason::degenerate_corridor) << r.message;
+  EXPECT_NEAR(r.T_ref_cur.x, 0.35, 0.02);           // along the corridor: the prior
+  EXPECT_NEAR(r.T_ref_cur.y, 0.05, 0.01);           // across: measured
+  EXPECT_NEAR(r.T_ref_cur.theta, 2 * kDeg, 0.2 * kDeg);
+}
+
+TEST(ScanMatching, ParsesEveryMethodName) {
+  for (auto m : all_scan_match_methods()) EXPECT_EQ(parse_scan_match_method(to_string(m)), m);
+  EXPECT_FALSE(parse_scan_match_method("nope").has_value());
+}
