@@ -65,14 +65,22 @@ pin() {  # pin THREADS CMD...: one-thread runs go to CPU 0
   if [[ "$t" == 1 ]] && command -v taskset > /dev/null; then taskset -c 0 "$@"; else "$@"; fi
 }
 
+HAVE_OPEN3D=1
+if ! "$PYTHON" -c "import open3d" > /dev/null 2>&1; then
+  echo "run_all.sh: $PYTHON cannot import open3d (apt-get install python3-open3d); Open3D column left empty" >&2
+  HAVE_OPEN3D=0
+fi
+
 for round in $(seq 1 "$ROUNDS"); do
   for t in $THREADS; do
     echo "== foundation: round $round/$ROUNDS, $t thread(s): rpk" >&2
     pin "$t" "$RPK_BENCH" "${INPUT_ARGS[@]}" "${KERNEL_ARGS[@]}" --threads "$t" --reps "$REPS" \
       --benchmark_out="$OUT/foundation_rpk_t${t}_r${round}.json" --benchmark_out_format=json > /dev/null
-    echo "== foundation: round $round/$ROUNDS, $t thread(s): Open3D" >&2
-    OMP_NUM_THREADS="$t" pin "$t" "$PYTHON" "$ROOT/bench/peers/open3d_foundation.py" "${INPUT_ARGS[@]}" "${KERNEL_ARGS[@]}" \
-      --threads "$t" --reps "$REPS" --out "$OUT/foundation_open3d_t${t}_r${round}.json"
+    if [[ "$HAVE_OPEN3D" == 1 ]]; then
+      echo "== foundation: round $round/$ROUNDS, $t thread(s): Open3D" >&2
+      OMP_NUM_THREADS="$t" pin "$t" "$PYTHON" "$ROOT/bench/peers/open3d_foundation.py" "${INPUT_ARGS[@]}" "${KERNEL_ARGS[@]}" \
+        --threads "$t" --reps "$REPS" --out "$OUT/foundation_open3d_t${t}_r${round}.json"
+    fi
     if [[ -x "$PCL_PEER" ]]; then
       echo "== foundation: round $round/$ROUNDS, $t thread(s): PCL" >&2
       OMP_NUM_THREADS="$t" pin "$t" "$PCL_PEER" "${INPUT_ARGS[@]}" "${KERNEL_ARGS[@]}" --threads "$t" --reps "$REPS" \

@@ -33,7 +33,6 @@ function(rpk_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} rpk_testing GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
   rpk_set_warnings(${name})
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES ENVIRONMENT "RPK_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data;RPK_BINARY_DIR=${PROJECT_BINARY_DIR}"
-    DISCOVERY_TIMEOUT 60)
+  # Data and binary folders are compiled into rpk_testing (tests/CMakeLists.txt); env vars override.
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endfunction()

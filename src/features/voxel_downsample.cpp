@@ -86,6 +86,9 @@ VoxelDownsampleResult voxel_downsample(const PointCloud& cloud, const VoxelDowns
   Eigen::Array<std::int64_t, 3, 1> origin, range;
   int axis_bits[3];
   for (int a = 0; a < 3; ++a) {
+    constexpr double kMaxIndex = 4.0e18;  // voxel indices must fit int64
+    if (!(std::abs(bounds.lo[a] / v) < kMaxIndex && std::abs(bounds.hi[a] / v) < kMaxIndex))
+      throw InvalidArgument("voxel_downsample: coordinates / voxel_size exceed the 64-bit voxel index range on axis " + std::to_string(a));
     origin[a] = std::int64_t(std::floor(bounds.lo[a] / v));
     const double top = std::floor(bounds.hi[a] / v);
     range[a] = std::int64_t(top) - origin[a];

@@ -3,6 +3,7 @@
 #include "rpk/registration/registration_target.hpp"
 
 #include <cmath>
+#include <span>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -22,9 +23,10 @@ std::vector<Eigen::Matrix3f> gicp_covariances(const PointCloud& cloud, const KdT
   parallel_for(
       n,
       [&](std::size_t b, std::size_t e) {
-        std::vector<Neighbor> nb;
+        std::vector<Neighbor> buffer(static_cast<std::size_t>(k));
         for (std::size_t i = b; i < e; ++i) {
-          nb = tree.knn(cloud.positions[i], std::size_t(k));
+          const std::size_t found = tree.knn(cloud.positions[i], std::size_t(k), buffer.data());
+          const std::span<const Neighbor> nb(buffer.data(), found);
           Eigen::Vector3d mean = Eigen::Vector3d::Zero();
           for (const auto& m : nb) mean += tree.points()[m.index].cast<double>();
           mean /= double(std::max<std::size_t>(1, nb.size()));
@@ -39,7 +41,8 @@ std::vector<Eigen::Matrix3f> gicp_covariances(const PointCloud& cloud, const KdT
             if (normals_out) (*normals_out)[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
             continue;
           }
-          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(c);
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+          es.computeDirect(c);  // closed-form 3x3 eigen-decomposition
           const Eigen::Matrix3d V = es.eigenvectors();  // ascending eigenvalues
           const Eigen::Vector3d lambda(epsilon, 1.0, 1.0);
           cov[i] = (V * lambda.asDiagonal() * V.transpose()).cast<float>();

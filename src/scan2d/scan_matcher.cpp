@@ -174,21 +174,26 @@ ScanMatchResult match_scans(const ScanFeatures& ref, const ScanFeatures& cur, co
       own = std::make_unique<registration::Icp2dTarget>(make_icp_target(ref.points.points, s));
       icp_target = own.get();
     }
-    if (endpoint_ok && uses_lines(s.method) && s.start_check_distance > 0.0) {
-      // Endpoints can be matched wrongly (moving occlusion edges); start ICP from whichever of the
-      // endpoint pose and the prior explains more of the current scan.
-      const double d2max = s.start_check_distance * s.start_check_distance;
-      auto support = [&](const SE2& X) {
-        std::size_t k = 0;
-        for (std::size_t i = 0; i < cur.points.points.size(); i += 2) {
-          double d2 = 0.0;
-          if (icp_target->nearest(X * cur.points.points[i], d2) >= 0 && d2 <= d2max) ++k;
-        }
-        return k;
-      };
-      if (support(guess) > support(T)) T = guess;
-    }
+    const double d2max = s.start_check_distance * s.start_check_distance;
+    auto support = [&](const SE2& X) {  // current points (every 2nd) within start_check_distance of the target
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < cur.points.points.size(); i += 2) {
+        double d2 = 0.0;
+        if (icp_target->nearest(X * cur.points.points[i], d2) >= 0 && d2 <= d2max) ++k;
+      }
+      return k;
+    };
+    const SE2 diff = guess.inverse() * T;
+    const bool two_starts = endpoint_ok && uses_lines(s.method) && s.start_check_distance > 0.0 &&
+                            (std::hypot(diff.x, diff.y) > 0.05 || std::abs(diff.theta) > 0.02);
     res.icp = registration::icp_2d(cur.points.points, *icp_target, T, is);
+    if (two_starts) {
+      // Endpoints can be matched wrongly (occlusion edges move with the robot): also refine the prior and
+      // keep whichever result explains more of the current scan (ties: lower RMSE).
+      auto from_prior = registration::icp_2d(cur.points.points, *icp_target, guess, is);
+      const std::size_t a = support(res.icp.T_target_source), b = support(from_prior.T_target_source);
+      if (b > a || (b == a && from_prior.rmse < res.icp.rmse)) res.icp = std::move(from_prior);
+    }
     res.icp_run = true;
     const bool usable = res.icp.converged || res.icp.inlier_fraction >= 0.3;
     if (!usable) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <unordered_map>
 
@@ -65,8 +66,15 @@ VoxelHashMap& VoxelHashMap::operator=(const VoxelHashMap& other) {
 }
 
 VoxelKey VoxelHashMap::key_of(const Eigen::Vector3f& p) const {
-  const float inv = 1.0f / settings_.voxel_size;
-  return VoxelKey(int(std::floor(p.x() * inv)), int(std::floor(p.y() * inv)), int(std::floor(p.z() * inv)));
+  // Clamped to the int range so far-away (or non-finite) coordinates cannot overflow; they share edge voxels.
+  const double v = settings_.voxel_size;
+  auto index = [v](float c) {
+    const double k = std::floor(double(c) / v);
+    if (!(k > double(std::numeric_limits<int>::min()))) return std::numeric_limits<int>::min();
+    if (!(k < double(std::numeric_limits<int>::max()))) return std::numeric_limits<int>::max();
+    return int(k);
+  };
+  return VoxelKey(index(p.x()), index(p.y()), index(p.z()));
 }
 
 std::size_t VoxelHashMap::insert(const std::vector<Eigen::Vector3f>& points) {
@@ -122,7 +130,10 @@ std::vector<Eigen::Vector3f> VoxelHashMap::neighborhood27(const Eigen::Vector3f&
   for (int dx = -1; dx <= 1; ++dx)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dz = -1; dz <= 1; ++dz) {
-        const auto it = impl_->voxels.find(VoxelKey(c.x() + dx, c.y() + dy, c.z() + dz));
+        const std::int64_t x = std::int64_t(c.x()) + dx, y = std::int64_t(c.y()) + dy, z = std::int64_t(c.z()) + dz;
+        constexpr std::int64_t lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();
+        if (x < lo || x > hi || y < lo || y > hi || z < lo || z > hi) continue;
+        const auto it = impl_->voxels.find(VoxelKey(int(x), int(y), int(z)));
         if (it != impl_->voxels.end()) out.insert(out.end(), it->second.begin(), it->second.end());
       }
   return out;
@@ -135,21 +146,30 @@ VoxelNearest VoxelHashMap::nearest(const Eigen::Vector3f& query, float max_dista
   const VoxelKey hi = key_of(query + Eigen::Vector3f::Constant(max_distance));
   const float max_sq = max_distance * max_distance;
   float best_sq = max_sq;
-  for (int x = lo.x(); x <= hi.x(); ++x)
-    for (int y = lo.y(); y <= hi.y(); ++y)
-      for (int z = lo.z(); z <= hi.z(); ++z) {
-        const auto it = impl_->voxels.find(VoxelKey(x, y, z));
-        if (it == impl_->voxels.end()) continue;
-        for (const auto& p : it->second) {
-          const float d = (p - query).squaredNorm();
-          // Strictly closer wins, so the first point found (fixed voxel order) keeps ties.
-          if (d < best_sq || (!best.found && d <= max_sq)) {
-            best.found = true;
-            best.point = p;
-            best.squared_distance = d;
-            best_sq = d;
-          }
-        }
+  auto scan = [&](const std::vector<Eigen::Vector3f>& block) {
+    for (const auto& p : block) {
+      const float d = (p - query).squaredNorm();
+      // Strictly closer wins, so the first point found (fixed voxel order) keeps ties.
+      if (d < best_sq || (!best.found && d <= max_sq)) {
+        best.found = true;
+        best.point = p;
+        best.squared_distance = d;
+        best_sq = d;
+      }
+    }
+  };
+  const double cells = (double(hi.x()) - lo.x() + 1) * (double(hi.y()) - lo.y() + 1) * (double(hi.z()) - lo.z() + 1);
+  if (cells > double(impl_->voxels.size())) {
+    // The ball covers more cells than the map holds voxels: scan the voxels instead, in key order.
+    for (const auto& k : impl_->sorted_keys()) scan(impl_->voxels.at(k));
+    return best;
+  }
+  // 64-bit counters: a voxel at the clamped int limit must not overflow the loop.
+  for (std::int64_t x = lo.x(); x <= hi.x(); ++x)
+    for (std::int64_t y = lo.y(); y <= hi.y(); ++y)
+      for (std::int64_t z = lo.z(); z <= hi.z(); ++z) {
+        const auto it = impl_->voxels.find(VoxelKey(int(x), int(y), int(z)));
+        if (it != impl_->voxels.end()) scan(it->second);
       }
   return best;
 }

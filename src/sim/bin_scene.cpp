@@ -87,7 +87,7 @@ BinSettings bin_preset(const std::string& name) {
     s.part_count = 40;
     s.bin_size = {0.40, 0.30, 0.15};
     s.camera_height = 0.75;
-    s.max_steps = 4800;
+    s.max_steps = 9600;
     s.scanner.camera = PinholeCamera{.width = 1280, .height = 960, .fx = 1200.0, .fy = 1200.0, .cx = 639.5, .cy = 479.5};
     s.visibility_samples = 1000;
   } else {
@@ -210,6 +210,14 @@ BinScene simulate_bin(const BinSettings& s, const std::vector<PartModel>& catalo
       if (b->getLinearVelocity().length() / S > s.rest_linear_velocity || b->getAngularVelocity().length() > s.rest_angular_velocity)
         all_calm = false;
     calm = all_calm ? calm + 1 : 0;
+    out.final_max_speed = 0;
+    for (std::size_t k = 0; k < part_bodies.size(); ++k) {
+      const double v = part_bodies[k]->getLinearVelocity().length() / S;
+      if (v >= out.final_max_speed) {
+        out.final_max_speed = v;
+        out.final_fastest_part = int(k);
+      }
+    }
     if (progress && out.physics_steps % 60 == 0) progress(std::size_t(out.physics_steps), std::size_t(s.max_steps));
     if (calm >= s.rest_steps) {
       out.at_rest = true;

@@ -79,10 +79,20 @@ RenderCamera fit_view(const AxisAlignedBox& bounds_in, ViewPreset preset, int wi
   const double aspect = double(width) / double(height);
   RenderCamera cam;
   if (projection == Projection::perspective) {
+    // Closest distance along the view axis at which every box corner lies inside the (margin-shrunk)
+    // frustum: |x| <= (d + z) tan(half_h) / margin for each corner (x, y, z) relative to the centre.
     cam = look_at(center - dir, center, up, projection);
-    const double half_v = 0.5 * cam.vertical_fov_deg * kPi / 180.0;
-    const double half_h = std::atan(std::tan(half_v) * aspect);
-    const double distance = kMargin * radius / std::sin(std::min(half_v, half_h));
+    const Eigen::Matrix3d R = cam.T_world_camera.linear();
+    const double tan_v = std::tan(0.5 * cam.vertical_fov_deg * kPi / 180.0), tan_h = tan_v * aspect;
+    double distance = 0.0, max_z = 0.0;
+    for (int c = 0; c < 8; ++c) {
+      const Vector3d corner((c & 1) ? bounds.max.x() : bounds.min.x(), (c & 2) ? bounds.max.y() : bounds.min.y(),
+                            (c & 4) ? bounds.max.z() : bounds.min.z());
+      const Vector3d p = R.transpose() * (corner - center);
+      distance = std::max({distance, kMargin * std::abs(p.x()) / tan_h - p.z(), kMargin * std::abs(p.y()) / tan_v - p.z()});
+      max_z = std::max(max_z, -p.z());
+    }
+    distance = std::max({distance, 1.05 * max_z + 1e-3 * radius, 1e-3});
     cam.T_world_camera.translation() = center - distance * dir;
     cam.near = std::max(1e-4, 1e-4 * distance);
     return cam;

@@ -47,6 +47,10 @@ TEST(CliSim, BinWritesLabelledCloudDepthJsonAndModels) {
     EXPECT_GE(p["visibility"].get<double>(), 0.0);
     EXPECT_LE(p["visibility"].get<double>(), 1.0);
   }
+  // Same seed, same bytes.
+  const auto again = dir.parent_path() / "again";
+  ASSERT_EQ(run_rpk({"sim", "bin", "--preset", "small", "--seed", "4", "-o", again.string(), "--quiet", "--threads", "1"}).exit_code, 0);
+  for (const char* f : {"scene.ply", "depth.png", "color.png", "scene.json"}) EXPECT_EQ(bytes(dir / f), bytes(again / f)) << f;
   // Labels in the cloud refer to the parts in the JSON, with their classes.
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const int label = cloud.labels[i];

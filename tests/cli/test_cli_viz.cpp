@@ -208,3 +208,14 @@ TEST(CliViz, ViewServesThePageOnLoopback) {
   EXPECT_EQ(reply.rfind("HTTP/1.0 200 OK", 0), 0u);
   EXPECT_NE(reply.find("WebGLRenderer"), std::string::npos);
 }
+
+TEST(CliViz, PlotScanOfThePublicIntelLog) {
+  RPK_REQUIRE_SHARED_DATA(log, "radish_corrected_2d_logs/intel-corrected.log.gz");
+  const auto dir = rpk::test::scratch_dir("cli_viz_intel");
+  const auto r = run_rpk({"plot", "scan", log.string(), "--frame", "100", "--world", "-o", (dir / "scan.svg").string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The corrected Intel log's FLASER scans carry 180 beams; every beam of scan 100 is a return.
+  EXPECT_NE(r.out.find("\"points\": 180"), std::string::npos) << r.out;
+  const std::string svg = slurp(dir / "scan.svg");
+  EXPECT_EQ(count(svg, "<circle"), 180u + 1u + 2u);  // returns, laser position, legend markers
+}

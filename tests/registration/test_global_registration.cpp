@@ -107,6 +107,12 @@ TEST(GlobalRegistration, DeterministicForFixedSeedAndAnyThreadCount) {
   fg.num_threads = 2;
   const auto d = reg::fgr_registration(p.source, p.target, p.matches, fg);
   EXPECT_EQ(c.T_target_source.matrix(), d.T_target_source.matrix());
+  // The normal checker keeps the answer (exact normals agree after the true motion).
+  reg::RansacSettings rn;
+  rn.max_normal_angle = 30.0;
+  const auto n = reg::ransac_registration(p.source, p.target, p.matches, rn);
+  ASSERT_TRUE(n.success) << n.message;
+  EXPECT_LT(rotation_error_deg(n.T_target_source, p.T_gt), 5.0);
 }
 
 TEST(GlobalRegistration, FailuresAreReportedAndBadInputThrows) {

@@ -378,3 +378,29 @@ TEST(IcpBunny, ScanPairsMatchBunConf) {
     }
   }
 }
+
+TEST(Icp, ColoredIcpUsesTextureWhereGeometryIsFlat) {
+  // A textured plane: geometry constrains only z, roll and pitch; the colour gradient fixes the rest.
+  auto textured = [](std::size_t n, float half, std::uint64_t seed) {
+    auto c = rpk::test::plane_cloud(n, half, seed);
+    c.colors.clear();
+    for (const auto& p : c.positions)
+      c.colors.emplace_back(0.5f + 0.4f * std::sin(6.0f * p.x()) * std::cos(5.0f * p.y()), 0.5f + 0.3f * std::sin(4.0f * p.y()),
+                            0.5f + 0.3f * std::cos(3.0f * p.x() + 2.0f * p.y()));
+    return c;
+  };
+  const Isometry3d T_gt = make_pose(2.0, {0, 0, 1}, {0.03, -0.02, 0.01});
+  const auto target = textured(20000, 1.0f, 3);
+  const auto source = rpk::transformed(textured(4000, 0.7f, 4), T_gt.inverse());
+  reg::IcpSettings s;
+  s.cost = reg::IcpCost::colored;
+  s.max_correspondence_distance = 0.1;
+  s.max_iterations = 60;
+  const auto r = reg::icp(source, target, s);
+  EXPECT_LT(translation_error(r.T_target_source, T_gt), 0.005) << r.message;
+  EXPECT_LT(rotation_error_deg(r.T_target_source, T_gt), 0.5);
+  EXPECT_TRUE(r.degenerate);  // reported: the geometry alone does not constrain the in-plane motion
+  s.cost = reg::IcpCost::point_to_plane;
+  const auto g = reg::icp(source, target, s);
+  EXPECT_GT(translation_error(g.T_target_source, T_gt), 0.02);  // geometry alone cannot see the shift
+}

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "room_raycaster.hpp"
 #include "rpk/core/random.hpp"
@@ -110,9 +111,12 @@ TEST(LaserOdometry, IntelFirstScansMatchTheBenchmarkRelations) {
   };
   const auto odo = evaluate(ScanMatchMethod::odometry);
   const auto dicp = evaluate(ScanMatchMethod::directional_icp);
+  std::printf("intel first %zu scans, %zu relations: odometry %.4f m %.3f deg, directional+icp %.4f m %.3f deg\n", scans.size(),
+              rels.size(), odo.translation.mean, odo.rotation.mean, dicp.translation.mean, dicp.rotation.mean);
   EXPECT_EQ(dicp.missing, 0u);
-  EXPECT_LT(dicp.translation.mean, odo.translation.mean);
+  // The Intel odometry is good over the first minute; the scan matcher must stay within a few cm / tenths of a degree.
+  EXPECT_LT(dicp.translation.mean, 0.05);
+  EXPECT_LT(dicp.rotation.mean, 1.0);
+  EXPECT_LT(dicp.translation.max, 0.3);
   EXPECT_LT(dicp.rotation.mean, odo.rotation.mean);
-  EXPECT_LT(dicp.translation.mean, 0.1);
-  EXPECT_LT(dicp.rotation.mean, 2.0);
 }

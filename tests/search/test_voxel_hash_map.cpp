@@ -113,6 +113,16 @@ TEST(VoxelHashMap, IterationIsSortedAndDeterministic) {
   EXPECT_EQ(a.num_points(), pts.size());  // the copy was cleared, not the original
 }
 
+TEST(VoxelHashMap, HugeRadiusAndFarCoordinatesAreSafe) {
+  VoxelHashMap map({.voxel_size = 0.01f});
+  map.insert({{0.0f, 0.0f, 0.0f}, {3.0f, 4.0f, 0.0f}, {1e30f, 0.0f, 0.0f}});
+  EXPECT_EQ(map.num_voxels(), 3u);
+  const auto near = map.nearest({3.0f, 4.1f, 0.0f}, 1e6f);  // far more cells than voxels: scans the voxels
+  ASSERT_TRUE(near.found);
+  EXPECT_NEAR(near.squared_distance, 0.01f, 1e-5f);
+  EXPECT_FALSE(map.nearest({100.0f, 0.0f, 0.0f}, 1.0f).found);
+}
+
 TEST(VoxelHashMap, RejectsBadSettings) {
   EXPECT_THROW(VoxelHashMap({.voxel_size = 0.0f}), InvalidArgument);
   EXPECT_THROW(VoxelHashMap({.voxel_size = -1.0f}), InvalidArgument);

@@ -47,7 +47,8 @@ double distance_to_mesh(const TriangleMesh& m, const Eigen::Vector3d& p) {
 
 BinSettings small_bin(std::uint64_t seed) {
   BinSettings s;
-  s.part_count = 6;
+  s.part_count = 8;
+  s.bin_size = {0.16, 0.13, 0.10};  // crowded, so parts land on each other
   s.seed = seed;
   s.scanner.camera = PinholeCamera{.width = 320, .height = 240, .fx = 300.0, .fy = 300.0, .cx = 159.5, .cy = 119.5};
   s.rgbd.intrinsics = PinholeCamera{.width = 320, .height = 240, .fx = 285.0, .fy = 285.0, .cx = 159.5, .cy = 119.5};
@@ -72,7 +73,7 @@ BinScene* BinSceneTest::bin_ = nullptr;
 TEST_F(BinSceneTest, PartsComeToRestInsideTheBin) {
   const BinScene& bin = *bin_;
   EXPECT_TRUE(bin.at_rest) << "steps " << bin.physics_steps;
-  ASSERT_EQ(bin.parts.size(), 6u);
+  ASSERT_EQ(bin.parts.size(), 8u);
   const auto& size = bin.settings.bin_size;
   for (const auto& p : bin.parts) {
     const auto box = bounding_box(transformed(model_of(bin, p.type).mesh, p.T_scene_model));
@@ -85,21 +86,40 @@ TEST_F(BinSceneTest, PartsComeToRestInsideTheBin) {
   }
 }
 
-TEST_F(BinSceneTest, PartsDoNotInterpenetrate) {
-  const BinScene& bin = *bin_;
+namespace {
+// Deepest point of any part's surface samples inside another part's convex hull (the collision
+// shape) [m, negative = penetration], and the number of part pairs closer than 3 mm.
+struct Contacts {
   double deepest = 0;
-  for (std::size_t i = 0; i < bin.parts.size(); ++i) {
-    const auto& pi = bin.parts[i];
-    const auto samples = sample_surface(model_of(bin, pi.type).mesh, 400, 5 + i);
-    for (std::size_t j = 0; j < bin.parts.size(); ++j) {
+  int touching_pairs = 0;
+};
+Contacts contacts(const BinScene& bin, const std::vector<BinPart>& parts) {
+  Contacts c;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const auto samples = sample_surface(model_of(bin, parts[i].type).mesh, 400, 5 + i);
+    for (std::size_t j = 0; j < parts.size(); ++j) {
       if (i == j) continue;
-      const auto& pj = bin.parts[j];
-      const ConvexHull hull = convex_hull(model_of(bin, pj.type).mesh.vertices);  // the collision shape
-      const Isometry3d T_j_i = pj.T_scene_model.inverse() * pi.T_scene_model;
-      for (const auto& q : samples.positions) deepest = std::min(deepest, hull_signed_distance(hull, T_j_i * q.cast<double>()));
+      const ConvexHull hull = convex_hull(model_of(bin, parts[j].type).mesh.vertices);
+      const Isometry3d T_j_i = parts[j].T_scene_model.inverse() * parts[i].T_scene_model;
+      double closest = 1e9;
+      for (const auto& q : samples.positions) closest = std::min(closest, hull_signed_distance(hull, T_j_i * q.cast<double>()));
+      c.deepest = std::min(c.deepest, closest);
+      if (i < j && closest < 0.003) ++c.touching_pairs;
     }
   }
-  EXPECT_GT(deepest, -0.002) << "a surface point lies " << -deepest << " m inside another part's hull";
+  return c;
+}
+}  // namespace
+
+TEST_F(BinSceneTest, PartsTouchButDoNotInterpenetrate) {
+  const BinScene& bin = *bin_;
+  const Contacts c = contacts(bin, bin.parts);
+  EXPECT_GE(c.touching_pairs, 2);  // the check below is not vacuous: parts rest on each other
+  EXPECT_GT(c.deepest, -0.002) << "a surface point lies " << -c.deepest << " m inside another part's hull";
+  // Negative control: drop part 1 onto part 0's pose and the check sees it.
+  auto moved = bin.parts;
+  moved[1].T_scene_model = moved[0].T_scene_model;
+  EXPECT_LT(contacts(bin, moved).deepest, -0.002);
 }
 
 TEST_F(BinSceneTest, LabelledPointsLieOnTheirPartsPosedMesh) {

@@ -9,7 +9,7 @@ std::filesystem::path shared_data_dir() {
     std::filesystem::path p(env);
     if (std::filesystem::is_directory(p)) return p;
   }
-  std::filesystem::path fallback = std::filesystem::current_path() / ".." / "shared" / "data";
+  std::filesystem::path fallback = RPK_DEFAULT_SHARED_DATA;
   if (std::filesystem::is_directory(fallback)) return fallback;
   return {};
 }
@@ -24,7 +24,7 @@ std::filesystem::path shared_data(const std::string& relative) {
 std::filesystem::path scratch_dir(const std::string& name) {
   std::filesystem::path base;
   if (const char* env = std::getenv("RPK_BINARY_DIR")) base = std::filesystem::path(env) / "test-scratch";
-  else base = std::filesystem::temp_directory_path() / "rpk-test-scratch";
+  else base = std::filesystem::path(RPK_DEFAULT_BINARY_DIR) / "test-scratch";
   auto dir = base / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
@@ -33,7 +33,7 @@ std::filesystem::path scratch_dir(const std::string& name) {
 
 std::filesystem::path rpk_binary() {
   if (const char* env = std::getenv("RPK_BINARY_DIR")) return std::filesystem::path(env) / "apps" / "rpk" / "rpk";
-  return std::filesystem::current_path() / "build" / "apps" / "rpk" / "rpk";
+  return std::filesystem::path(RPK_DEFAULT_BINARY_DIR) / "apps" / "rpk" / "rpk";
 }
 
 }  // namespace rpk::test

@@ -1,3 +1,4 @@
+# rpk::viz tests: GoogleTest suite test_viz, and the headless-Chromium viewer test (viz_viewer_browser).
 rpk_add_test(test_viz
   SOURCES test_render.cpp test_plot.cpp test_viewer.cpp
   LIBS rpk_viz rpk_io)

@@ -106,6 +106,7 @@ void run_bin(const BinOptions& o, const CommonOptions& common) {
           {"points", scene.scan.cloud.size()},
           {"at_rest", scene.at_rest},
           {"physics_steps", scene.physics_steps},
+          {"final_max_speed", scene.final_max_speed},
           {"files", {"scene.ply", "depth.png", "color.png", "scene.json", "models/"}}},
          timer.seconds(),
          "bin: " + std::to_string(scene.parts.size()) + " parts, " + std::to_string(scene.scan.cloud.size()) + " points" +

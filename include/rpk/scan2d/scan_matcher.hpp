@@ -41,8 +41,9 @@ struct ScanMatchSettings {
   double degenerate_conditioning = 0.01; ///< ICP translation conditioning below this = corridor: translation
                                          ///< along the corridor is taken from the prior
   double max_endpoint_correction = 1.0;  ///< [m] endpoint poses farther than this from the prior are rejected
-  double start_check_distance = 0.15;    ///< [m] ICP starts from the endpoint pose or the prior, whichever puts
-                                         ///< more current points within this of the target
+  double start_check_distance = 0.15;    ///< [m] when the endpoint pose differs from the prior, ICP runs from both
+                                         ///< and keeps the result with more current points within this of the
+                                         ///< target (0 = only from the endpoint pose, as in the paper)
 };
 
 /// Per-scan data the matchers need, computed once per scan (points in the robot frame).

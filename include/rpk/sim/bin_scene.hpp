@@ -25,7 +25,7 @@ struct BinSettings {
   double time_step = 1.0 / 240.0;           ///< [s] physics step
   int max_steps = 2400;                     ///< cap on physics steps (10 s at the default step)
   double rest_linear_velocity = 0.005;      ///< [m/s] a part is at rest below this ...
-  double rest_angular_velocity = 0.05;      ///< [rad/s] ... and this
+  double rest_angular_velocity = 0.1;       ///< [rad/s] ... and this
   int rest_steps = 30;                      ///< consecutive steps with every part at rest
   double friction = 0.6;
   double restitution = 0.05;
@@ -57,6 +57,8 @@ struct BinScene {
   PinholeCamera camera;                           ///< RGB-D intrinsics
   int physics_steps = 0;
   bool at_rest = false;                           ///< false: the step cap was reached first
+  double final_max_speed = 0.0;                   ///< [m/s] fastest part at the last step
+  int final_fastest_part = -1;                    ///< index in parts of that part
   BinSettings settings;
 };
 

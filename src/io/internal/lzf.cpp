@@ -70,8 +70,12 @@ bool lzf_decompress(const std::uint8_t* in, std::size_t n, std::uint8_t* out, st
     const std::size_t ctrl = in[ip++];
     if (ctrl < 32) {
       const std::size_t len = ctrl + 1;
-      if (n - ip < len || expected - op < len) return false;
-      std::memcpy(out + op, in + ip, len);
+      if (n - ip >= kMaxLiteral && expected - op >= kMaxLiteral) {
+        std::memcpy(out + op, in + ip, kMaxLiteral);  // fixed-size copy (inlined); bytes past len are overwritten later
+      } else {
+        if (n - ip < len || expected - op < len) return false;
+        std::memcpy(out + op, in + ip, len);
+      }
       ip += len;
       op += len;
       continue;

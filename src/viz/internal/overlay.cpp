@@ -62,9 +62,10 @@ std::string format_value(float v, float span) {
     return buf;
   }
   const int decimals = std::clamp(2 - int(std::floor(std::log10(double(span)))), 0, 8);
-  if (std::abs(v) < span * 1e-6f) v = 0.0f;
   std::snprintf(buf, sizeof buf, "%.*f", decimals, double(v));
-  return buf;
+  std::string out = buf;
+  if (out[0] == '-' && out.find_first_not_of("0.", 1) == std::string::npos) out.erase(0, 1);  // "-0.00" -> "0.00"
+  return out;
 }
 
 double font_size_for(const ColorImage& image) { return std::clamp(double(image.height) / 60.0, 9.0, 20.0); }

@@ -14,9 +14,12 @@
   const scene = new THREE.Scene();
   const camera = new THREE.PerspectiveCamera(45, 1, 0.01, 1000);
   camera.up.set(0, 0, 1);
-  scene.add(new THREE.AmbientLight(0xffffff, 0.45));
-  const headlight = new THREE.DirectionalLight(0xffffff, 0.9);
-  camera.add(headlight);
+  // Lighting that needs no direction bookkeeping: ambient plus a sky (+z) / ground hemisphere.
+  // three's Lambert BRDF divides by pi, so intensities are given in multiples of pi.
+  scene.add(new THREE.AmbientLight(0xffffff, 0.4 * Math.PI));
+  const sky = new THREE.HemisphereLight(0xffffff, 0x606060, 0.6 * Math.PI);
+  sky.position.set(0, 0, 1);
+  scene.add(sky);
   scene.add(camera);
 
   function decode(b64, Type) {

@@ -1,0 +1,10 @@
+# rpk::recognition: 3D vector-pair recognition and 6-DoF pose for bin picking (thesis seed 003).
+rpk_add_module(recognition
+  SOURCES
+    vector_pair_descriptor.cpp
+    vector_pair_training.cpp
+    vector_pair_model_file.cpp
+    vector_pair_detector.cpp
+    pose_error.cpp
+    bin_evaluation.cpp
+  PUBLIC_DEPS rpk_core rpk_search rpk_features rpk_registration rpk_sim)

@@ -1,0 +1,129 @@
+// The `.rpkm` trained-model file: magic "RPKM", a format version, then a little-endian binary payload
+// (parameters, model cloud with normals and observability, selected vector pairs) and an end marker.
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include "rpk/core/error.hpp"
+#include "rpk/io/atomic_file.hpp"
+#include "rpk/recognition/vector_pair_model.hpp"
+
+namespace rpk::recognition {
+namespace {
+
+constexpr char kMagic[4] = {'R', 'P', 'K', 'M'};
+constexpr std::uint32_t kEndMarker = 0x454e444dU;  // "MDNE"
+
+template <class T>
+void put(std::ostream& os, const T& v) { os.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
+void put_vec(std::ostream& os, const Vector3f& v) { for (int i = 0; i < 3; ++i) put(os, v[i]); }
+
+class Reader {
+ public:
+  Reader(std::string data, std::filesystem::path path) : data_(std::move(data)), path_(std::move(path)) {}
+  template <class T>
+  T get(const char* field) {
+    if (pos_ + sizeof(T) > data_.size())
+      throw ParseError(path_, 0, "truncated model file: reading '" + std::string(field) + "' at byte " + std::to_string(pos_));
+    T v;
+    std::memcpy(&v, data_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+  Vector3f vec(const char* field) {
+    Vector3f v;
+    for (int i = 0; i < 3; ++i) v[i] = get<float>(field);
+    return v;
+  }
+  std::uint64_t count(const char* field, std::uint64_t item_bytes) {
+    const auto n = get<std::uint64_t>(field);
+    if (item_bytes > 0 && n > (data_.size() - pos_) / item_bytes)
+      throw ParseError(path_, 0, "corrupt model file: count of '" + std::string(field) + "' (" + std::to_string(n) +
+                                     ") exceeds the file size");
+    return n;
+  }
+  std::size_t pos() const { return pos_; }
+  std::size_t size() const { return data_.size(); }
+ private:
+  std::string data_;
+  std::filesystem::path path_;
+  std::size_t pos_ = 0;
+};
+
+}  // namespace
+
+void write_vector_pair_model(const std::filesystem::path& path, const VectorPairModel& m) {
+  io::write_file_atomically(path, [&](std::ostream& os) {
+    os.write(kMagic, 4);
+    put(os, VectorPairModel::kVersion);
+    put(os, std::uint64_t(m.name.size()));
+    os.write(m.name.data(), std::streamsize(m.name.size()));
+    for (double v : {m.diameter, m.l1, m.l2, m.theta, m.angle_step, m.shell_tolerance, m.theta_tolerance}) put(os, v);
+    put_vec(os, m.centroid);
+    put(os, std::uint64_t(m.enumerated_pairs));
+    put(os, std::uint64_t(m.cloud.size()));
+    for (std::size_t i = 0; i < m.cloud.size(); ++i) {
+      put_vec(os, m.cloud.positions[i]);
+      put_vec(os, m.cloud.normals[i]);
+      put(os, i < m.point_observability.size() ? m.point_observability[i] : 1.0f);
+    }
+    put(os, std::uint64_t(m.pairs.size()));
+    for (const auto& p : m.pairs) {
+      for (int k = 0; k < 3; ++k) put_vec(os, p.points[std::size_t(k)]);
+      for (int k = 0; k < 3; ++k) put_vec(os, p.normals[std::size_t(k)]);
+      put(os, p.key);
+      put(os, p.observability);
+      put(os, p.occurrence);
+      put(os, p.score);
+    }
+    put(os, kEndMarker);
+  });
+}
+
+VectorPairModel read_vector_pair_model(const std::filesystem::path& path) {
+  io::require_readable_file(path);
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw IoError(path, "cannot open model file");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  Reader r(ss.str(), path);
+  char magic[4];
+  for (char& c : magic) c = r.get<char>("magic");
+  if (std::memcmp(magic, kMagic, 4) != 0) throw ParseError(path, 0, "not an rpk vector-pair model (magic 'RPKM' expected)");
+  const auto version = r.get<std::uint32_t>("version");
+  if (version != VectorPairModel::kVersion)
+    throw ParseError(path, 0, "model file version " + std::to_string(version) + " is not supported (this rpk reads version " +
+                                  std::to_string(VectorPairModel::kVersion) + "; retrain with `rpk recognize train`)");
+  VectorPairModel m;
+  const auto name_len = r.count("name", 1);
+  for (std::uint64_t i = 0; i < name_len; ++i) m.name.push_back(r.get<char>("name"));
+  double* fields[] = {&m.diameter, &m.l1, &m.l2, &m.theta, &m.angle_step, &m.shell_tolerance, &m.theta_tolerance};
+  for (double* d : fields) *d = r.get<double>("parameters");
+  if (!(m.diameter > 0 && m.l1 > 0 && m.l2 > 0 && m.angle_step > 0.01 && m.theta > 0))
+    throw ParseError(path, 0, "corrupt model file: parameters (diameter, l1, l2, theta, angle_step) out of range");
+  m.centroid = r.vec("centroid");
+  m.enumerated_pairs = r.get<std::uint64_t>("enumerated_pairs");
+  const auto n = r.count("points", 28);
+  m.cloud.positions.resize(n);
+  m.cloud.normals.resize(n);
+  m.point_observability.resize(n);
+  for (std::uint64_t i = 0; i < n; ++i) {
+    m.cloud.positions[i] = r.vec("points");
+    m.cloud.normals[i] = r.vec("normals");
+    m.point_observability[i] = r.get<float>("observability");
+  }
+  const auto np = r.count("pairs", 88);
+  m.pairs.resize(np);
+  for (auto& p : m.pairs) {
+    for (auto& x : p.points) x = r.vec("pair points");
+    for (auto& x : p.normals) x = r.vec("pair normals");
+    p.key = r.get<std::uint32_t>("pair key");
+    p.observability = r.get<float>("pair observability");
+    p.occurrence = r.get<float>("pair occurrence");
+    p.score = r.get<float>("pair score");
+  }
+  if (r.get<std::uint32_t>("end marker") != kEndMarker || r.pos() != r.size())
+    throw ParseError(path, 0, "corrupt model file: bad end marker or trailing bytes");
+  return m;
+}
+
+}  // namespace rpk::recognition

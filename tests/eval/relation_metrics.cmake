@@ -1,0 +1,1 @@
+list(APPEND RPK_EVAL_TEST_SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_relation_error.cpp)
