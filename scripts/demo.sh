@@ -34,7 +34,7 @@ step "pictures: renders, plots and a browser viewer page"
 "$RPK" render "$OUT/sim/bin/scene.ply" --color-by label --view iso --width 800 --height 600 -o "$OUT/pictures/bin_labels.png"
 "$RPK" render "$OUT/clouds/bin_2mm_normals.ply" --color-by curvature --view top --width 800 --height 600 -o "$OUT/pictures/bin_curvature.png"
 "$RPK" plot trajectory "$OUT/sim/floor/groundtruth.txt" "$OUT/scan2d/odometry.txt" "$OUT/scan2d/directional_icp.txt" \
-  --names "ground truth,wheel odometry,directional+icp" -o "$OUT/pictures/floor_trajectories.png"
+  --names "ground truth,wheel odometry,directional+icp" --align first -o "$OUT/pictures/floor_trajectories.png"
 "$RPK" plot scan "$OUT/sim/floor/floor.clf" --frame 0 -o "$OUT/pictures/floor_scan0.svg"
 "$RPK" view "$OUT/sim/bin/scene.ply" "$OUT/sim/floor/groundtruth.txt" "$OUT/scan2d/directional_icp.txt" --title "rpk demo" -o "$OUT/pictures/viewer.html"
 

@@ -10,6 +10,7 @@
 #include <unordered_map>
 #include "internal/pair_frame.hpp"
 #include "rpk/core/error.hpp"
+#include "rpk/core/random.hpp"
 #include "rpk/core/timer.hpp"
 #include "rpk/features/normals.hpp"
 #include "rpk/features/voxel_downsample.hpp"
@@ -117,6 +118,36 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   vs.num_threads = s.parallel.num_threads;
   PointCloud scene = voxel_downsample(finite, vs).cloud;
   scene.labels.clear();
+  if (s.remove_dominant_plane && scene.size() >= 10) {
+    // Bin floor: RANSAC plane with the most inliers; removed when it holds a large share of the scene.
+    Rng rng(s.seed);
+    const float gate_plane = float(s.plane_distance * vs.voxel_size);
+    std::size_t best = 0;
+    Vector3f best_n = Vector3f::UnitZ();
+    float best_d = 0.0f;
+    for (int it = 0; it < 200; ++it) {
+      const auto id = rng.sample_indices(scene.size(), 3);
+      const Vector3f a = scene.positions[id[0]], b = scene.positions[id[1]], c = scene.positions[id[2]];
+      Vector3f n = (b - a).cross(c - a);
+      if (n.norm() < 1e-12f) continue;
+      n.normalize();
+      const float d = -n.dot(a);
+      std::size_t cnt = 0;
+      for (const auto& p : scene.positions) cnt += std::abs(n.dot(p) + d) <= gate_plane;
+      if (cnt > best) {
+        best = cnt;
+        best_n = n;
+        best_d = d;
+      }
+    }
+    if (double(best) >= s.plane_min_fraction * double(scene.size())) {
+      std::vector<std::size_t> keep;
+      for (std::size_t i = 0; i < scene.size(); ++i)
+        if (std::abs(best_n.dot(scene.positions[i]) + best_d) > gate_plane) keep.push_back(i);
+      scene = select(scene, keep);
+      result.plane_points_removed = best;
+    }
+  }
   if (scene.size() < 10) {
     result.message = "no detections: scene has too few points after downsampling";
     return result;
@@ -178,12 +209,17 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
             };
             const auto q1 = shell(m.l1);
             const auto q2 = shell(m.l2);
+            std::vector<std::uint32_t> q2ok;
             for (std::size_t a : strided(q1.size(), std::size_t(s.candidates_per_shell))) {
               const Vector3f A = (scene.positions[q1[a]] - P).normalized();
+              q2ok.clear();
               for (std::uint32_t j : q2) {
                 const Vector3f Bv = (scene.positions[j] - P).normalized();
                 const double ang = std::acos(std::clamp(double(A.dot(Bv)), -1.0, 1.0));
-                if (std::abs(ang - m.theta) > m.theta_tolerance) continue;
+                if (std::abs(ang - m.theta) <= m.theta_tolerance) q2ok.push_back(j);
+              }
+              for (std::size_t jj : strided(q2ok.size(), std::size_t(s.q2_per_q1))) {
+                const std::uint32_t j = q2ok[jj];
                 const std::array<Vector3f, 3> pts{P, scene.positions[q1[a]], scene.positions[j]};
                 const std::array<Vector3f, 3> nrm{scene.normals[ip], scene.normals[q1[a]], scene.normals[j]};
                 std::uint32_t key;

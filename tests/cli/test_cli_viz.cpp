@@ -219,3 +219,45 @@ TEST(CliViz, PlotScanOfThePublicIntelLog) {
   const std::string svg = slurp(dir / "scan.svg");
   EXPECT_EQ(count(svg, "<circle"), 180u + 1u + 2u);  // returns, laser position, legend markers
 }
+
+namespace {
+// y pixel coordinates of the first data polyline of an SVG written by rpk plot.
+std::vector<double> series_y(const std::string& svg) {
+  const auto at = svg.find("<polyline class=\"series\"");
+  const auto p = svg.find("points=\"", at);
+  const auto e = svg.find('"', p + 8);
+  std::vector<double> ys;
+  std::stringstream ss(svg.substr(p + 8, e - p - 8));
+  std::string pair;
+  while (ss >> pair) ys.push_back(std::stod(pair.substr(pair.find(',') + 1)));
+  return ys;
+}
+}  // namespace
+
+TEST(CliViz, PlotAlignFirstPutsAnOdometryFrameEstimateOnTheGroundTruth) {
+  const auto dir = rpk::test::scratch_dir("cli_viz_align");
+  rpk::Trajectory gt = line_trajectory(0.05, 30);
+  for (std::size_t i = 0; i < gt.size(); ++i) gt[i].pose.translation().y() = std::sin(0.2 * double(i));  // not collinear
+  // The same motion seen from another frame: rotated 30 deg and shifted, as odometry starting at identity.
+  rpk::Isometry3d T = rpk::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.5236, rpk::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = rpk::Vector3d(-3, 2, 0);
+  rpk::Trajectory est = gt;
+  for (auto& p : est) p.pose = T * p.pose;
+  rpk::io::write_tum_trajectory(dir / "gt.txt", gt);
+  rpk::io::write_tum_trajectory(dir / "est.txt", est);
+  for (const char* align : {"none", "first", "rigid"}) {
+    const auto out = dir / (std::string(align) + ".svg");
+    const auto r = run_rpk({"plot", "errors", (dir / "gt.txt").string(), (dir / "est.txt").string(), "--align", align, "-o",
+                            out.string(), "--json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto at = r.out.find("\"max_error\": ");
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const double max_error = std::stod(r.out.substr(at + 13));
+    if (std::string(align) == "none") EXPECT_GT(max_error, 1.0) << "unaligned estimate is metres away";
+    else EXPECT_LT(max_error, 1e-6) << align << ": aligned estimate should lie on the ground truth";
+    EXPECT_EQ(series_y(slurp(out)).size(), 30u);
+  }
+  EXPECT_EQ(run_rpk({"plot", "trajectory", (dir / "gt.txt").string(), (dir / "est.txt").string(), "--align", "bogus", "-o",
+                     (dir / "t.svg").string()}).exit_code, 1);
+}

@@ -13,4 +13,5 @@ target_sources(rpk PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/sim.cpp
   ${CMAKE_CURRENT_LIST_DIR}/scan2d.cpp
   ${CMAKE_CURRENT_LIST_DIR}/eval_relations.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/recognize.cpp
 )

@@ -1,11 +1,13 @@
 // rpk plot trajectory | errors | scan: 2D figures (PNG or SVG by extension) of trajectories, position
 // error over time, and one laser scan from a CARMEN log (rpk::viz plots).
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
 #include "command.hpp"
 #include "json_output.hpp"
 #include "rpk/core/error.hpp"
+#include "rpk/eval/trajectory_metrics.hpp"
 #include "rpk/io/carmen.hpp"
 #include "rpk/io/trajectory_io.hpp"
 #include "rpk/viz/plot_builders.hpp"
@@ -20,6 +22,7 @@ struct PlotOptions {
   std::string format = "tum";
   std::string title;
   bool no_ground_truth = false;
+  std::string align = "none";
   double max_dt = 0.02;
   std::string log;
   std::size_t frame = 0;
@@ -42,6 +45,41 @@ std::vector<viz::NamedTrajectory> read_trajectories(const PlotOptions& opt) {
   return out;
 }
 
+// Bring each estimate into the ground truth's frame before plotting. "first": the estimate's first pose
+// is put on the ground-truth pose at that time (odometry starts at identity in its own frame);
+// "rigid" / "sim3": the least-squares alignment of rpk eval ate.
+void align_estimates(std::vector<viz::NamedTrajectory>& trajs, const std::string& align, double max_dt) {
+  if (align == "none" || trajs.size() < 2) return;
+  const Trajectory& gt = trajs[0].trajectory;
+  for (std::size_t k = 1; k < trajs.size(); ++k) {
+    Trajectory& est = trajs[k].trajectory;
+    if (est.empty()) continue;
+    if (align == "first") {
+      const auto i = closest_pose_index(gt, est.front().timestamp, max_dt);
+      if (!i)
+        throw InvalidArgument("--align first: no ground-truth pose within " + std::to_string(max_dt) + " s of the first pose of '" +
+                              trajs[k].name + "'");
+      const Isometry3d T_gt_est = gt[*i].pose * est.front().pose.inverse();
+      for (auto& p : est) p.pose = T_gt_est * p.pose;
+      continue;
+    }
+    AteSettings settings;
+    settings.max_dt = max_dt;
+    settings.alignment = trajectory_alignment_from_name(align);
+    const AteResult ate = absolute_trajectory_error(gt, est, settings);
+    if (!ate.valid) throw InvalidArgument("--align " + align + " failed for '" + trajs[k].name + "': " + ate.failure);
+    for (auto& p : est) {
+      p.pose.translation() = ate.S_gt_est.apply(p.pose.translation());
+      p.pose.linear() = ate.S_gt_est.rotation * p.pose.linear();
+    }
+  }
+}
+
+void check_align_name(const std::string& align) {
+  if (align != "none" && align != "first" && align != "rigid" && align != "sim3")
+    throw InvalidArgument("--align must be none, first, rigid or sim3, got '" + align + "'");
+}
+
 void report(const CommonOptions& common, const std::string& output, nlohmann::json j, const std::string& human) {
   j["output"] = output;
   if (common.json) print_json(j);
@@ -49,7 +87,9 @@ void report(const CommonOptions& common, const std::string& output, nlohmann::js
 }
 
 void run_trajectory(const PlotOptions& opt, const CommonOptions& common) {
-  const auto trajs = read_trajectories(opt);
+  check_align_name(opt.align);
+  auto trajs = read_trajectories(opt);
+  if (!opt.no_ground_truth) align_estimates(trajs, opt.align, opt.max_dt);
   viz::TrajectoryPlotSettings s;
   s.first_is_ground_truth = !opt.no_ground_truth;
   if (!opt.title.empty()) s.title = opt.title;
@@ -61,16 +101,21 @@ void run_trajectory(const PlotOptions& opt, const CommonOptions& common) {
 }
 
 void run_errors(const PlotOptions& opt, const CommonOptions& common) {
-  const auto trajs = read_trajectories(opt);
+  check_align_name(opt.align);
+  auto trajs = read_trajectories(opt);
   if (trajs.size() < 2) throw InvalidArgument("rpk plot errors: give the ground truth and at least one estimate");
+  align_estimates(trajs, opt.align, opt.max_dt);
   const std::vector<viz::NamedTrajectory> estimates(trajs.begin() + 1, trajs.end());
   const auto curves = viz::position_error_curves(trajs[0], estimates, opt.max_dt);
   viz::write_figure(opt.output,
-                    viz::error_curve_plot(curves, opt.title.empty() ? "Position error (unaligned)" : opt.title, "error [m]"),
+                    viz::error_curve_plot(curves, opt.title.empty() ? (opt.align == "none" ? "Position error (unaligned)" : "Position error (aligned: " + opt.align + ")") : opt.title, "error [m]"),
                     opt.figure);
   nlohmann::json j;
   j["series"] = nlohmann::json::array();
-  for (const auto& c : curves) j["series"].push_back({{"name", c.name}, {"matched_poses", c.error.size()}});
+  for (const auto& c : curves) {
+    const double max_error = c.error.empty() ? 0.0 : *std::max_element(c.error.begin(), c.error.end());
+    j["series"].push_back({{"name", c.name}, {"matched_poses", c.error.size()}, {"max_error", max_error}});
+  }
   report(common, opt.output, j, std::to_string(curves.size()) + " error curves");
 }
 
@@ -117,15 +162,19 @@ const RegisterCommand reg("plot", [](CLI::App& app, CommonOptions& common) {
   traj->add_option("--names", opt->names, "Legend names, one per file (default: file stems)")->delimiter(',');
   traj->add_option("--format", opt->format, "tum | kitti | log")->capture_default_str();
   traj->add_flag("--no-ground-truth", opt->no_ground_truth, "Draw the first file like the others");
+  traj->add_option("--align", opt->align, "Bring estimates into the ground truth's frame: none | first (start pose) | rigid | sim3")
+      ->capture_default_str();
+  traj->add_option("--max-dt", opt->max_dt, "Timestamp association tolerance for --align [s]")->capture_default_str();
   add_figure_flags(traj, *opt);
   add_common_flags(*traj, common);
   traj->callback([opt, &common] { run_trajectory(*opt, common); });
 
-  auto* err = plot->add_subcommand("errors", "Position error of estimates against the ground truth over time (no alignment)");
+  auto* err = plot->add_subcommand("errors", "Position error of estimates against the ground truth over time (--align to align first)");
   err->add_option("files", opt->files, "GT then estimates")->required();
   err->add_option("--names", opt->names, "Legend names, one per file")->delimiter(',');
   err->add_option("--format", opt->format, "tum | kitti | log")->capture_default_str();
   err->add_option("--max-dt", opt->max_dt, "Timestamp association tolerance [s]")->capture_default_str();
+  err->add_option("--align", opt->align, "none | first (start pose) | rigid | sim3")->capture_default_str();
   add_figure_flags(err, *opt);
   add_common_flags(*err, common);
   err->callback([opt, &common] { run_errors(*opt, common); });

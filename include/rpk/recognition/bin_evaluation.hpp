@@ -16,7 +16,9 @@ struct BinEvaluationSettings {
   int scenes = 10;
   std::uint64_t first_seed = 1;
   double add_threshold = 0.1;       ///< fraction of the diameter
-  double min_visibility = 0.5;      ///< instances counted in recall
+  /// Instances counted in recall. sim's visibility is the fraction of the WHOLE surface the scanner sees
+  /// (at most ~0.5 from one side), so 0.25 here is "more than half of what a single view can show".
+  double min_visibility = 0.25;
   VectorPairTrainSettings train;
   DetectSettings detect;            ///< sensor_position is set from each scene's scanner
 };

@@ -22,7 +22,7 @@ struct VectorPairTrainSettings {
   double l1_fraction = 0.45;    ///< of the model diameter (thesis: 24 mm on ~40-50 mm parts)
   double l2_fraction = 0.30;    ///< of the model diameter (thesis: 15 mm)
   double theta = 1.5707963267948966;  ///< [rad] angle between PQ1 and PQ2
-  double angle_step = 0.2094395102;   ///< [rad] descriptor quantization (12 deg)
+  double angle_step = 0.3490658504;   ///< [rad] descriptor quantization (20 deg)
   double shell_tolerance = 0.03;      ///< shell half-width as a fraction of the diameter
   double theta_tolerance = 0.1;       ///< [rad] accepted |angle(PQ1, PQ2) - theta|
   int surface_samples = 4000;   ///< uniform surface samples of the mesh
@@ -32,7 +32,7 @@ struct VectorPairTrainSettings {
   int candidates_per_shell = 8;     ///< Q1 / Q2 candidates examined per P
   int viewpoints = 80;          ///< observability views on a Fibonacci sphere (Eq. 2.27)
   double weight = 0.5;          ///< w of Eq. (2.28)
-  int max_pairs = 200000;        ///< pairs kept after selection
+  int max_pairs = 10000;         ///< pairs kept after selection
   int max_pairs_per_cell = 600; ///< spread-out selection: pairs per P grid cell of diameter / 8
   int min_points = 100;         ///< fewer model points: InvalidArgument
   double flatness_limit = 0.01; ///< sqrt(smallest / largest PCA eigenvalue) below this: degenerate (flat)
