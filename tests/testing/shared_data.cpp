@@ -1,6 +1,9 @@
 #include "testing/shared_data.hpp"
 
+#include <unistd.h>
+
 #include <cstdlib>
+#include <string>
 
 namespace rpk::test {
 
@@ -25,7 +28,8 @@ std::filesystem::path scratch_dir(const std::string& name) {
   std::filesystem::path base;
   if (const char* env = std::getenv("RPK_BINARY_DIR")) base = std::filesystem::path(env) / "test-scratch";
   else base = std::filesystem::path(RPK_DEFAULT_BINARY_DIR) / "test-scratch";
-  auto dir = base / name;
+  // The pid keeps folders apart when ctest runs the tests of one suite in parallel processes.
+  auto dir = base / (name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
