@@ -9,6 +9,7 @@
 #include <numeric>
 #include <unordered_map>
 #include "internal/pair_frame.hpp"
+#include "internal/sphere_shell.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/core/random.hpp"
 #include "rpk/core/timer.hpp"
@@ -200,15 +201,8 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
           for (std::size_t r = b; r < e; ++r) {
             const std::size_t ip = refs[r];
             const Vector3f P = scene.positions[ip];
-            auto shell = [&](double l) {
-              tree.radius(P, float(l) + tol, nb);
-              std::vector<std::uint32_t> q;
-              for (const auto& x : nb)
-                if (valid[x.index] && std::abs(std::sqrt(x.squared_distance) - float(l)) <= tol) q.push_back(x.index);
-              return q;
-            };
-            const auto q1 = shell(m.l1);
-            const auto q2 = shell(m.l2);
+            const auto q1 = internal::sphere_shell(tree, P, m.l1, tol, nb, &valid);
+            const auto q2 = internal::sphere_shell(tree, P, m.l2, tol, nb, &valid);
             std::vector<std::uint32_t> q2ok;
             for (std::size_t a : strided(q1.size(), std::size_t(s.candidates_per_shell))) {
               const Vector3f A = (scene.positions[q1[a]] - P).normalized();

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <unordered_map>
 #include <Eigen/Eigenvalues>
+#include "internal/sphere_shell.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/features/normals.hpp"
 #include "rpk/features/voxel_downsample.hpp"
@@ -168,15 +169,8 @@ VectorPairModel train_impl(PointCloud cloud, const TriangleMesh* mesh, const std
         for (std::size_t r = b; r < e; ++r) {
           const std::size_t ip = refs[r];
           const Vector3f P = model.positions[ip];
-          auto shell = [&](double l) {
-            tree.radius(P, float(l) + tol, nb);
-            std::vector<std::uint32_t> q;
-            for (const auto& x : nb)
-              if (std::abs(std::sqrt(x.squared_distance) - float(l)) <= tol) q.push_back(x.index);
-            return q;
-          };
-          const auto q1 = shell(out.l1);
-          const auto q2 = shell(out.l2);
+          const auto q1 = internal::sphere_shell(tree, P, out.l1, tol, nb);
+          const auto q2 = internal::sphere_shell(tree, P, out.l2, tol, nb);
           const auto s1 = strided(q1.size(), std::size_t(s.candidates_per_shell));
           for (std::size_t a : s1) {
             const Vector3f A = (model.positions[q1[a]] - P).normalized();

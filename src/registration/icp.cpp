@@ -17,6 +17,7 @@
 #include "rpk/core/timer.hpp"
 #include "rpk/features/normals.hpp"
 #include "rpk/features/voxel_downsample.hpp"
+#include "registration/internal/finite_points.hpp"
 
 namespace rpk::registration {
 namespace {
@@ -44,20 +45,9 @@ struct SourceData {
 };
 
 SourceData prepare_source(const PointCloud& cloud, const IcpSettings& s) {
-  if (cloud.empty()) throw InvalidArgument("icp: the source cloud is empty");
-  cloud.check_consistent();
+  const std::vector<std::size_t> keep = registration_internal::finite_point_indices(cloud, "icp: the source cloud");
   SourceData src;
   PointCloud finite;
-  const bool organized = cloud.is_organized();
-  std::vector<std::size_t> keep;
-  keep.reserve(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (cloud.positions[i].allFinite()) keep.push_back(i);
-    else if (!organized)
-      throw InvalidArgument("icp: source point " + std::to_string(i) +
-                            " has a non-finite position (unorganized clouds must be finite; use remove_non_finite())");
-  }
-  if (keep.empty()) throw InvalidArgument("icp: the source cloud has no finite point");
   finite = keep.size() == cloud.size() ? cloud : select(cloud, keep);
   finite.width = finite.height = 0;
 

@@ -11,6 +11,7 @@
 #include "rpk/core/error.hpp"
 #include "rpk/core/parallel.hpp"
 #include "rpk/features/normals.hpp"
+#include "registration/internal/finite_points.hpp"
 
 namespace rpk::registration {
 
@@ -102,18 +103,8 @@ RegistrationTarget& RegistrationTarget::operator=(RegistrationTarget&&) noexcept
 
 RegistrationTarget::RegistrationTarget(const PointCloud& cloud, const RegistrationTargetSettings& settings)
     : camera_(settings.camera), settings_(settings) {
-  if (cloud.empty()) throw InvalidArgument("registration target: the target cloud is empty");
-  cloud.check_consistent();
+  const std::vector<std::size_t> keep = registration_internal::finite_point_indices(cloud, "registration target: the target cloud");
   const bool organized = cloud.is_organized();
-  std::vector<std::size_t> keep;
-  keep.reserve(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (cloud.positions[i].allFinite()) keep.push_back(i);
-    else if (!organized)
-      throw InvalidArgument("registration target: point " + std::to_string(i) +
-                            " has a non-finite position (unorganized clouds must be finite; use remove_non_finite())");
-  }
-  if (keep.empty()) throw InvalidArgument("registration target: the target cloud has no finite point");
   if (keep.size() == cloud.size()) {
     cloud_ = cloud;
   } else {
