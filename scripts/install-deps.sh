@@ -24,16 +24,16 @@ packages=(
 )
 
 # npm packages of the browser viewer (three.js, embedded into rpk at build time; playwright-core for the
-# headless-Chromium viewer test), pinned by src/viz/viewer/package-lock.json. Idempotent: npm ci runs
+# headless-Chromium viewer test), pinned by web/package-lock.json. Idempotent: npm ci runs
 # only when node_modules is missing or older than the lock file. node_modules is never committed.
 install_npm_packages() {
   local dir
-  dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/src/viz/viewer"
+  dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/web"
   if [ ! -f "$dir/node_modules/.package-lock.json" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
-    echo "install-deps: npm ci --prefix src/viz/viewer"
+    echo "install-deps: npm ci --prefix web"
     npm ci --prefix "$dir" --no-audit --no-fund --loglevel=error
   else
-    echo "install-deps: npm packages of src/viz/viewer present"
+    echo "install-deps: npm packages of web/ present"
   fi
 }
 

@@ -4,6 +4,7 @@
 #include "rpk/search/kd_tree.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -21,7 +22,12 @@ using Index = std::uint32_t;
 inline bool closer(float da, Index ia, float db, Index ib) { return da < db || (da == db && ia < ib); }
 
 /// Slightly above `d`, so nanoflann's strict `dist < worst` test at the leaves keeps points at exactly d.
-inline float inclusive(float d) { return std::nextafter(d, std::numeric_limits<float>::infinity()); }
+/// Bit-level next float: std::nextafter is a library call and showed up as 8 % of a 30-NN query.
+inline float inclusive(float d) {
+  if (!(d >= 0.0f) || d == std::numeric_limits<float>::infinity()) return d;  // NaN / inf unchanged
+  if (d == 0.0f) return std::numeric_limits<float>::denorm_min();              // also for -0
+  return std::bit_cast<float>(std::bit_cast<std::uint32_t>(d) + 1u);           // d >= 0: one ulp up
+}
 
 /// k smallest (distance, index) pairs with distance <= max_sq, kept sorted in `out` by insertion.
 class KnnResultSet {

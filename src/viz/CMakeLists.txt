@@ -3,14 +3,15 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(RPK_CAIRO REQUIRED IMPORTED_TARGET cairo)
 
-# three.js comes from npm (src/viz/viewer/package.json, installed by scripts/install-deps.sh) and is
+# three.js comes from npm (web/package.json, installed into web/node_modules by scripts/install-deps.sh) and is
 # compiled into the library, so the viewer page needs no network. node_modules is never committed.
 set(RPK_VIEWER_DIR ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
-set(RPK_THREE_CORE ${RPK_VIEWER_DIR}/node_modules/three/build/three.core.js)
-set(RPK_THREE_MODULE ${RPK_VIEWER_DIR}/node_modules/three/build/three.module.js)
+set(RPK_NPM_DIR ${PROJECT_SOURCE_DIR}/web)
+set(RPK_THREE_CORE ${RPK_NPM_DIR}/node_modules/three/build/three.core.js)
+set(RPK_THREE_MODULE ${RPK_NPM_DIR}/node_modules/three/build/three.module.js)
 if(NOT EXISTS ${RPK_THREE_CORE} OR NOT EXISTS ${RPK_THREE_MODULE})
   message(FATAL_ERROR "rpk viz: three.js is missing (${RPK_THREE_MODULE}).\n"
-                      "Run scripts/install-deps.sh (it runs 'npm ci --prefix src/viz/viewer') and configure again.")
+                      "Run scripts/install-deps.sh (it runs 'npm ci --prefix web') and configure again.")
 endif()
 set(RPK_VIEWER_ASSETS_CPP ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp)
 add_custom_command(

@@ -22,10 +22,10 @@ if (!fs.existsSync(chromiumPath)) {
 }
 let chromium;
 try {
-  const require = createRequire(path.join(here, '../../../src/viz/viewer/package.json'));
+  const require = createRequire(path.join(here, '../../../web/package.json'));
   ({ chromium } = require('playwright-core'));
 } catch (e) {
-  console.log('SKIP: playwright-core not installed in src/viz/viewer/node_modules (run scripts/install-deps.sh)');
+  console.log('SKIP: playwright-core not installed in web/node_modules (run scripts/install-deps.sh)');
   process.exit(SKIP);
 }
 
