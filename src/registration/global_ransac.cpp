@@ -6,11 +6,10 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/SVD>
-
 #include "rpk/core/error.hpp"
 #include "rpk/core/parallel.hpp"
 #include "rpk/core/timer.hpp"
+#include "rpk/core/umeyama.hpp"
 
 namespace rpk::registration {
 namespace {
@@ -24,26 +23,11 @@ std::uint64_t splitmix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-/// Weighted Kabsch on n pairs: t ~ R s + p. Returns false for a degenerate (collinear) configuration.
+/// Least-squares rigid transform t ~ R s + p of n pairs (rpk::umeyama without scale); false when degenerate.
 bool kabsch(const Eigen::Vector3d* s, const Eigen::Vector3d* t, std::size_t n, Isometry3d& T) {
-  if (n < 3) return false;
-  Eigen::Vector3d ms = Eigen::Vector3d::Zero(), mt = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    ms += s[i];
-    mt += t[i];
-  }
-  ms /= double(n);
-  mt /= double(n);
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < n; ++i) C.noalias() += (t[i] - mt) * (s[i] - ms).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d sv = svd.singularValues();
-  if (!(sv[1] > 1e-12 * std::max(1.0, sv[0]))) return false;
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) D(2, 2) = -1.0;
-  T = Isometry3d::Identity();
-  T.linear() = svd.matrixU() * D * svd.matrixV().transpose();
-  T.translation() = mt - T.linear() * ms;
+  const auto S = umeyama(std::span<const Eigen::Vector3d>(s, n), std::span<const Eigen::Vector3d>(t, n));
+  if (!S) return false;
+  T = S->rigid();
   return T.matrix().allFinite();
 }
 

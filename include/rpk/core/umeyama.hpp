@@ -3,6 +3,7 @@
 // estimation of transformation parameters between two point patterns"): rotation, translation and
 // optionally a uniform scale, minimizing sum_i w_i |dst_i - (s R src_i + t)|^2. Kabsch without scale.
 #include <optional>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -31,5 +32,9 @@ std::optional<SimilarityTransform3> umeyama(const std::vector<Eigen::Vector3d>& 
                                             bool with_scale = false, const std::vector<double>* weights = nullptr);
 std::optional<SimilarityTransform2> umeyama(const std::vector<Eigen::Vector2d>& src, const std::vector<Eigen::Vector2d>& dst,
                                             bool with_scale = false, const std::vector<double>* weights = nullptr);
+/// Same on borrowed arrays (no copies: RANSAC calls this on a few points per hypothesis). Empty
+/// `weights` = all ones.
+std::optional<SimilarityTransform3> umeyama(std::span<const Eigen::Vector3d> src, std::span<const Eigen::Vector3d> dst,
+                                            bool with_scale = false, std::span<const double> weights = {});
 
 }  // namespace rpk
