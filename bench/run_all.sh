@@ -8,7 +8,7 @@
 # Environment: RPK_BENCH_REPS (timed runs per kernel, default 3), RPK_BENCH_ROUNDS (default 2),
 # RPK_BENCH_POINTS (generated cloud size, default 1000000), RPK_BENCH_THREADS (default "1 2"),
 # RPK_BENCH_KERNELS (comma-separated subset of read_ply,read_pcd,kdtree_build,knn30,voxel,normals; default all),
-# RPK_SHARED_DATA (default ../shared/data next to the repository).
+# RPK_SHARED_DATA (default ../shared/data next to the repository), RPK_BENCH_ONLY_FOUNDATION=1 (skip the other areas).
 # One-thread runs of every tool are pinned to CPU 0 with taskset: Open3D's tensor k-NN uses TBB, which only
 # OMP_NUM_THREADS cannot limit; pinning every tool the same way keeps the comparison fair.
 set -euo pipefail
@@ -94,6 +94,7 @@ done
 "$PYTHON" "$ROOT/bench/make_tables.py" --results "$OUT" --markdown "$ROOT/bench/BENCHMARK.md" --repo "$ROOT"
 
 # Other areas: bench/<area>/run.sh BUILD_DIR (each rewrites its own section of BENCHMARK.md).
+if [[ "${RPK_BENCH_ONLY_FOUNDATION:-0}" == 1 ]]; then exit 0; fi
 status=0
 for script in "$ROOT"/bench/*/run.sh; do
   [[ -f "$script" ]] || continue

@@ -6,7 +6,7 @@ BUILD=${1:-build}
 RPK="$BUILD/apps/rpk/rpk"
 OUT=${RPK_DEMO_OUT:-demo-output}
 rm -rf "$OUT"
-mkdir -p "$OUT"/{sim,clouds,scan2d,pictures}
+mkdir -p "$OUT"/{sim,clouds,scan2d,recognition,pictures}
 step() { echo; echo "== $*"; }
 
 "$RPK" version
@@ -30,8 +30,17 @@ echo "-- directional+icp:"
 "$RPK" eval relations "$OUT/scan2d/directional_icp.txt" "$OUT/sim/floor/floor.relations"
 "$RPK" eval ate "$OUT/sim/floor/groundtruth.txt" "$OUT/scan2d/directional_icp.txt"
 
+step "bin picking: train a vector-pair model of the flange, find every flange in the bin, ranked pick list"
+"$RPK" recognize train "$OUT/sim/bin/models/flange.ply" -o "$OUT/recognition/flange.rpkm"
+"$RPK" recognize detect --model "$OUT/recognition/flange.rpkm" "$OUT/sim/bin/scene.ply" \
+  -o "$OUT/recognition/detections_vp.json" --apply-ply "$OUT/recognition/detections_vp.ply"
+echo "-- the PPF baseline (Drost et al. 2010) on the same scene, trained from the mesh:"
+"$RPK" recognize detect --method ppf --model "$OUT/sim/bin/models/flange.ply" "$OUT/sim/bin/scene.ply" \
+  -o "$OUT/recognition/detections_ppf.json"
+
 step "pictures: renders, plots and a browser viewer page"
 "$RPK" render "$OUT/sim/bin/scene.ply" --color-by label --view iso --width 800 --height 600 -o "$OUT/pictures/bin_labels.png"
+"$RPK" render "$OUT/recognition/detections_vp.ply" --color-by label --view iso --width 800 --height 600 -o "$OUT/pictures/bin_detections.png"
 "$RPK" render "$OUT/clouds/bin_2mm_normals.ply" --color-by curvature --view top --width 800 --height 600 -o "$OUT/pictures/bin_curvature.png"
 "$RPK" plot trajectory "$OUT/sim/floor/groundtruth.txt" "$OUT/scan2d/odometry.txt" "$OUT/scan2d/directional_icp.txt" \
   --names "ground truth,wheel odometry,directional+icp" --align first -o "$OUT/pictures/floor_trajectories.png"
@@ -43,4 +52,5 @@ echo "demo: results are in $OUT/"
 echo "demo:   simulated data      $OUT/sim/{bin,floor,room}"
 echo "demo:   processed clouds    $OUT/clouds/"
 echo "demo:   laser trajectories  $OUT/scan2d/"
+echo "demo:   bin-picking poses   $OUT/recognition/ (detections and pick order as JSON)"
 echo "demo:   pictures            $OUT/pictures/ (open viewer.html in a browser)"

@@ -3,6 +3,7 @@ add_executable(rpk
   main.cpp
   progress_bar.cpp
   json_output.cpp
+  cli_arguments.cpp
 )
 target_include_directories(rpk PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rpk PRIVATE rpk::rpk CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,6 +1,7 @@
 // Registration benchmark driver: runs rpk's ICP family, FPFH and global registration on the pairs listed
 // in pairs.json (written by open3d_registration.py prepare, so rpk and Open3D read the same files) and
-// writes one JSON line per (pair, method) with time and error against the ground truth.
+// writes one JSON line per (pair, method) with time and error against the ground truth. Pair kinds:
+// local (point-to-point, point-to-plane, GICP), colored (coloured ICP), global (FPFH, RANSAC, FGR).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -73,6 +74,16 @@ int main(int argc, char** argv) {
                    .dump()
             << "\n";
       }
+    } else if (pair["kind"] == "colored") {
+      reg::IcpSettings s;
+      s.cost = reg::IcpCost::colored;
+      s.max_correspondence_distance = pair["max_distance"].get<double>();
+      s.initial_guess = from16(pair["init"]);
+      s.max_iterations = 30;
+      s.num_threads = threads;
+      rpk::Timer t;
+      const auto r = reg::icp(src, tgt, s);
+      emit(pair, "colored", t.seconds(), r.T_target_source, r.fitness, r.rmse, src.size());
     } else {
       const double v = pair["voxel"].get<double>();
       rpk::FpfhSettings fs;
@@ -93,7 +104,16 @@ int main(int argc, char** argv) {
         rs.max_correspondence_distance = 1.5 * v;
         rs.num_threads = threads;
         const auto r = reg::ransac_registration(src, tgt, m, rs);
-        emit(pair, "ransac", t.seconds(), r.T_target_source, r.fitness, r.rmse, src.size());
+        const double t_ransac = t.seconds();
+        emit(pair, "ransac", t_ransac, r.T_target_source, r.fitness, r.rmse, src.size());
+        // Refinement of the RANSAC pose by point-to-plane ICP on the same voxel clouds (gate 1.5 voxels).
+        rpk::Timer ti;
+        reg::IcpSettings is;
+        is.max_correspondence_distance = 1.5 * v;
+        is.initial_guess = r.T_target_source;
+        is.num_threads = threads;
+        const auto ri = reg::icp(src, tgt, is);
+        emit(pair, "ransac+icp", t_ransac + ti.seconds(), ri.T_target_source, ri.fitness, ri.rmse, src.size());
       }
       {
         rpk::Timer t;

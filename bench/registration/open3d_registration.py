@@ -6,6 +6,9 @@
                    for FPFH / global registration, and OUTDIR/pairs.json (init and ground-truth 4x4s).
                    The same files are read by rpk's bench_registration_pairs, so both sides see the same
                    points and normals.
+                   Coloured pairs: the 5 Redwood living-room1 RGB-D frames of open3d_test_data (trajectory.log
+                   ground truth) as coloured clouds (1 cm voxels, normals), every pair of frames, each
+                   from two perturbed ground truths, for coloured ICP.
   run PAIRS OUT    runs Open3D's legacy pipelines.registration on every pair and writes JSON lines.
 """
 import json
@@ -21,6 +24,7 @@ reg = o3d.pipelines.registration
 BUNNY = os.environ.get("RPK_SHARED_DATA", os.path.join(os.path.dirname(__file__), "../../../shared/data"))
 SCANS = ["bun000", "bun045", "bun090", "bun180", "bun270", "bun315", "chin", "ear_back", "top2", "top3"]
 GLOBAL_VOXEL = 0.004
+COLOR_VOXEL = 0.01
 
 
 def read_conf(path):
@@ -50,6 +54,51 @@ def overlap(src, tgt, T, d):
     s.transform(T)
     dist = np.asarray(s.compute_point_cloud_distance(tgt))
     return float(np.mean(dist < d))
+
+
+def read_redwood_log(path):
+    rows = [line.split() for line in open(path) if line.strip()]
+    poses = []
+    for i in range(0, len(rows), 5):
+        poses.append(np.array([[float(x) for x in r] for r in rows[i + 1:i + 5]]))
+    return poses
+
+
+def perturbation(rng, max_deg, max_t):
+    P = np.eye(4)
+    P[:3, :3] = random_rotation(rng, math.radians(max_deg))
+    P[:3, 3] = rng.uniform(-max_t, max_t, size=3)
+    return P
+
+
+def prepare_colored(outdir, rng):
+    """Coloured clouds of the Redwood frames and their pairs (each twice, perturbed ground truth)."""
+    base = os.path.join(BUNNY, "open3d_test_data", "RGBD")
+    if not os.path.exists(os.path.join(base, "trajectory.log")):
+        return []
+    poses = read_redwood_log(os.path.join(base, "trajectory.log"))
+    intr = o3d.camera.PinholeCameraIntrinsic(640, 480, 525.0, 525.0, 319.5, 239.5)
+    paths = []
+    for i in range(len(poses)):
+        color = o3d.io.read_image(os.path.join(base, "color", f"{i:05d}.jpg"))
+        depth = o3d.io.read_image(os.path.join(base, "depth", f"{i:05d}.png"))
+        rgbd = o3d.geometry.RGBDImage.create_from_color_and_depth(color, depth, depth_scale=1000.0, depth_trunc=3.0,
+                                                                  convert_rgb_to_intensity=False)
+        pc = o3d.geometry.PointCloud.create_from_rgbd_image(rgbd, intr).voxel_down_sample(COLOR_VOXEL)
+        pc.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=2 * COLOR_VOXEL, max_nn=30))
+        pc.orient_normals_towards_camera_location(np.zeros(3))
+        path = os.path.join(outdir, f"redwood_{i}_v1cm.ply")
+        o3d.io.write_point_cloud(path, pc)
+        paths.append(path)
+    pairs = []
+    for a in range(len(poses)):
+        for b in range(a + 1, len(poses)):
+            gt = np.linalg.inv(poses[a]) @ poses[b]  # source frame b into target frame a
+            for k in range(2):
+                pairs.append({"name": f"redwood{b}->{a}#{k}", "kind": "colored", "overlap": 1.0, "source": paths[b],
+                              "target": paths[a], "max_distance": 0.02,
+                              "init": (perturbation(rng, 3, 0.03) @ gt).flatten().tolist(), "gt": gt.flatten().tolist()})
+    return pairs
 
 
 def prepare(outdir):
@@ -95,8 +144,10 @@ def prepare(outdir):
             pairs.append({"name": name, "kind": "global", "overlap": ov, "source": path,
                           "target": os.path.join(outdir, a + "_v4mm.ply"), "voxel": GLOBAL_VOXEL,
                           "init": np.eye(4).flatten().tolist(), "gt": (gt @ np.linalg.inv(M)).flatten().tolist()})
+    pairs += prepare_colored(outdir, np.random.default_rng(11))
     json.dump({"pairs": pairs}, open(os.path.join(outdir, "pairs.json"), "w"), indent=1)
-    print(f"{len([p for p in pairs if p['kind'] == 'local'])} local, {len([p for p in pairs if p['kind'] == 'global'])} global pairs -> {outdir}/pairs.json")
+    count = {k: len([p for p in pairs if p["kind"] == k]) for k in ("local", "global", "colored")}
+    print(f"{count['local']} local, {count['global']} global, {count['colored']} coloured pairs -> {outdir}/pairs.json")
 
 
 def errors(T, gt):
@@ -134,6 +185,14 @@ def run(pairs_path, out_path):
                 t = time.perf_counter()
                 r = fn(src, tgt, d, init, est, crit)
                 emit(pair, method, time.perf_counter() - t, r.transformation, r.fitness, r.inlier_rmse, n)
+        elif pair["kind"] == "colored":
+            t = time.perf_counter()
+            try:
+                r = reg.registration_colored_icp(src, tgt, pair["max_distance"], init,
+                                                 reg.TransformationEstimationForColoredICP(lambda_geometric=0.968), crit)
+                emit(pair, "colored", time.perf_counter() - t, r.transformation, r.fitness, r.inlier_rmse, n)
+            except RuntimeError:  # Open3D throws when an iteration has no correspondence: a failed run
+                emit(pair, "colored", time.perf_counter() - t, init, 0.0, 0.0, n)
         else:
             v = pair["voxel"]
             t = time.perf_counter()
@@ -148,6 +207,8 @@ def run(pairs_path, out_path):
                 [reg.CorrespondenceCheckerBasedOnEdgeLength(0.9), reg.CorrespondenceCheckerBasedOnDistance(1.5 * v)],
                 reg.RANSACConvergenceCriteria(100000, 0.999))
             emit(pair, "ransac", time.perf_counter() - t, r.transformation, r.fitness, r.inlier_rmse, n)
+            ri = reg.registration_icp(src, tgt, 1.5 * v, r.transformation, reg.TransformationEstimationPointToPlane(), crit)
+            emit(pair, "ransac+icp", time.perf_counter() - t, ri.transformation, ri.fitness, ri.inlier_rmse, n)
             t = time.perf_counter()
             r = reg.registration_fgr_based_on_feature_matching(
                 src, tgt, fs, ft, reg.FastGlobalRegistrationOption(maximum_correspondence_distance=1.5 * v))

@@ -1,9 +1,12 @@
 // Google Benchmark: time per 2D scan match (features of the new scan + matching against the previous
 // scan, ICP target built once per reference as in the odometry) for each rpk::scan2d method, on 200
-// consecutive scan pairs of the Intel (180 beams) and FR079 (360 beams) logs. Single thread.
+// consecutive scan pairs of the Intel (180 beams) and FR079 (360 beams) logs. Single thread. Counter
+// median_ms: median thread CPU time of one match (the goal is < 1 ms for the median match).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -16,6 +19,12 @@ using namespace rpk;
 using namespace rpk::scan2d;
 
 namespace {
+
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
 
 std::vector<LaserScan2D> load(const std::string& name) {
   static std::map<std::string, std::vector<LaserScan2D>> cache;
@@ -64,7 +73,9 @@ void BM_ScanMatch(benchmark::State& state, const std::string& log, ScanMatchMeth
     targets.push_back(std::make_unique<registration::Icp2dTarget>(make_icp_target(features.back().points.points, s)));
   }
   std::size_t i = 0;
+  std::vector<double> times;
   for (auto _ : state) {
+    const double t0 = cpu_ms();
     const std::size_t a = i % (scans.size() - 1), b = a + 1;
     const SE2 guess = scans[a].odometry->inverse() * *scans[b].odometry;
     // Per scan: its features, the match, and building its own ICP target for the next match.
@@ -75,9 +86,13 @@ void BM_ScanMatch(benchmark::State& state, const std::string& log, ScanMatchMeth
       auto t = make_icp_target(f.points.points, s);
       benchmark::DoNotOptimize(t);
     }
+    times.push_back(cpu_ms() - t0);
     ++i;
   }
   state.counters["beams"] = double(scans.front().ranges.size());
+  // The goal is stated for the median match: CPU time of each match, median over all iterations.
+  std::nth_element(times.begin(), times.begin() + std::ptrdiff_t(times.size() / 2), times.end());
+  state.counters["median_ms"] = times[times.size() / 2];
 }
 
 const int registered = [] {

@@ -156,29 +156,26 @@ SE2 SE2::from_isometry3d(const Isometry3d& T) {
 
 SE2 SE2::from_matrix(const Eigen::Matrix3d& M) { return {M(0, 2), M(1, 2), std::atan2(M(1, 0), M(0, 0))}; }
 
+namespace {
+// The SE(2) left Jacobian V(theta) = [[a, -b], [b, a]] that maps the twist's translation to the pose's;
+// a Taylor series near zero avoids 0/0.
+Eigen::Vector2d se2_v_coefficients(double th) {
+  if (std::abs(th) < 1e-9) return {1.0 - th * th / 6.0, 0.5 * th};
+  return {std::sin(th) / th, (1.0 - std::cos(th)) / th};
+}
+}  // namespace
+
 SE2 se2_exp(const Eigen::Vector3d& xi) {
   const double th = xi.z();
-  double a, b;  // V = [[a, -b], [b, a]]
-  if (std::abs(th) < 1e-9) {
-    a = 1.0 - th * th / 6.0;
-    b = 0.5 * th;
-  } else {
-    a = std::sin(th) / th;
-    b = (1.0 - std::cos(th)) / th;
-  }
+  const Eigen::Vector2d ab = se2_v_coefficients(th);
+  const double a = ab.x(), b = ab.y();
   return {a * xi.x() - b * xi.y(), b * xi.x() + a * xi.y(), normalize_angle(th)};
 }
 
 Eigen::Vector3d se2_log(const SE2& T) {
   const double th = T.theta;
-  double a, b;
-  if (std::abs(th) < 1e-9) {
-    a = 1.0 - th * th / 6.0;
-    b = 0.5 * th;
-  } else {
-    a = std::sin(th) / th;
-    b = (1.0 - std::cos(th)) / th;
-  }
+  const Eigen::Vector2d ab = se2_v_coefficients(th);
+  const double a = ab.x(), b = ab.y();
   const double det = a * a + b * b;
   return {(a * T.x + b * T.y) / det, (-b * T.x + a * T.y) / det, th};
 }

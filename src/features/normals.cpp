@@ -150,10 +150,10 @@ NormalResult estimate_normals(PointCloud& cloud, const KdTree& tree, const Norma
   return estimate_with_tree(cloud, tree, settings, timer);
 }
 
-void orient_normals_toward(PointCloud& cloud, const Eigen::Vector3f& viewpoint) {
+void orient_normals_toward(PointCloud& cloud, const Eigen::Vector3f& viewpoint, int num_threads) {
   if (!cloud.has_normals()) throw InvalidArgument("orient_normals_toward: the cloud has no normals");
   if (!viewpoint.allFinite()) throw InvalidArgument("orient_normals_toward: the viewpoint must be finite");
-  orient_toward(cloud, viewpoint, 0);
+  orient_toward(cloud, viewpoint, num_threads);
 }
 
 void orient_normals_consistently(PointCloud& cloud, int k) {

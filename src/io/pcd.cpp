@@ -4,9 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <memory>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "io/internal/cloud_fields.hpp"
 #include "io/internal/file_bytes.hpp"
@@ -152,12 +157,15 @@ PcdHeader parse_header(const std::filesystem::path& path, std::string_view bytes
   return h;
 }
 
-// How each field of the file lands in the cloud.
+// How each column of the file lands in the cloud. A field with COUNT c > 1 is c columns named
+// NAME_0 .. NAME_{c-1} (e.g. fpfh_0 .. fpfh_32), each read into a scalar field.
 struct FieldPlan {
-  std::vector<FieldRole> roles;     // per field
-  std::vector<ScalarType> types;    // per field
-  std::vector<bool> packed_rgb;     // per field
-  std::vector<std::size_t> offset;  // byte offset of the field inside a point record
+  std::vector<FieldRole> roles;     // per column
+  std::vector<ScalarType> types;    // per column
+  std::vector<bool> packed_rgb;     // per column
+  std::vector<std::size_t> field;   // per column: index into PcdHeader::fields
+  std::vector<std::size_t> element; // per column: which of the field's COUNT values
+  std::vector<std::size_t> offset;  // per column: byte offset inside a point record
   std::size_t stride = 0;           // bytes per point record
 };
 
@@ -166,21 +174,67 @@ FieldPlan plan_fields(const std::filesystem::path& path, const PcdHeader& h) {
   std::vector<std::string> names;
   std::vector<bool> skip;
   int rgb_fields = 0;
-  for (const auto& f : h.fields) {
+  for (std::size_t k = 0; k < h.fields.size(); ++k) {
+    const auto& f = h.fields[k];
     ScalarType t = ScalarType::float32;
     scalar_type_of(f, t);
-    p.types.push_back(t);
-    p.offset.push_back(p.stride);
-    p.stride += std::size_t(f.size) * std::size_t(f.count);
     const bool rgb = (f.name == "rgb" || f.name == "rgba") && f.size == 4 && f.count == 1 && rgb_fields++ == 0;
-    p.packed_rgb.push_back(rgb);
-    names.push_back(f.name);
-    skip.push_back(rgb || f.count != 1 || f.name == "_");
+    for (int j = 0; j < f.count; ++j) {
+      p.types.push_back(t);
+      p.field.push_back(k);
+      p.element.push_back(std::size_t(j));
+      p.offset.push_back(p.stride + std::size_t(j) * std::size_t(f.size));
+      p.packed_rgb.push_back(rgb);
+      names.push_back(f.count == 1 ? f.name : f.name + "_" + std::to_string(j));
+      skip.push_back(rgb || f.name == "_");
+    }
+    p.stride += std::size_t(f.size) * std::size_t(f.count);
   }
   p.roles = internal::resolve_roles(names, p.types, skip);
   if (!internal::has_positions(p.roles)) throw ParseError(path, 0, "PCD file has no x, y and z fields");
   return p;
 }
+
+/// The scratch buffer binary_compressed expands into (the whole uncompressed payload). Large ones are mapped
+/// directly and marked for transparent huge pages on Linux: a fresh buffer is faulted in on every read, and
+/// with 4 KB pages those faults cost more than the LZF expansion itself on a virtual machine.
+class ScratchBytes {
+ public:
+  explicit ScratchBytes(std::size_t n) : size_(std::max<std::size_t>(n, 1)) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    constexpr std::size_t kHuge = std::size_t(2) << 20;
+    if (size_ >= 2 * kHuge) {
+      map_bytes_ = ((size_ + kHuge - 1) & ~(kHuge - 1)) + kHuge;
+      void* m = mmap(nullptr, map_bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (m != MAP_FAILED) {
+        map_ = m;
+        const std::uintptr_t aligned = (reinterpret_cast<std::uintptr_t>(m) + kHuge - 1) & ~(kHuge - 1);
+        madvise(reinterpret_cast<void*>(aligned), map_bytes_ - kHuge, MADV_HUGEPAGE);  // a hint; failure is harmless
+        data_ = reinterpret_cast<std::uint8_t*>(aligned);
+        return;
+      }
+      map_bytes_ = 0;
+    }
+#endif
+    owned_ = std::make_unique_for_overwrite<std::uint8_t[]>(size_);
+    data_ = owned_.get();
+  }
+  ~ScratchBytes() {
+#if defined(__linux__)
+    if (map_ != nullptr) munmap(map_, map_bytes_);
+#endif
+  }
+  ScratchBytes(const ScratchBytes&) = delete;
+  ScratchBytes& operator=(const ScratchBytes&) = delete;
+  std::uint8_t* get() { return data_; }
+
+ private:
+  std::size_t size_;
+  std::uint8_t* data_ = nullptr;
+  std::unique_ptr<std::uint8_t[]> owned_;
+  void* map_ = nullptr;
+  std::size_t map_bytes_ = 0;
+};
 
 inline Vector3f unpack_rgb(std::uint32_t v) {
   return Vector3f(float((v >> 16) & 0xff), float((v >> 8) & 0xff), float(v & 0xff)) / 255.0f;
@@ -202,7 +256,7 @@ void copy_binary(const char* data, const PcdHeader& h, const FieldPlan& p, bool 
     const std::size_t block = std::max<std::size_t>(1, (64u << 10) / std::max<std::size_t>(p.stride, 1));
     for (std::size_t first = 0; first < h.points; first += block) {
       const std::size_t m = std::min(block, h.points - first);
-      for (std::size_t k = 0; k < h.fields.size(); ++k) {
+      for (std::size_t k = 0; k < p.roles.size(); ++k) {
         const char* base = data + first * p.stride + p.offset[k];
         if (p.packed_rgb[k]) {
           for (std::size_t i = 0; i < m; ++i) cloud.colors[first + i] = unpack_rgb(internal::load<std::uint32_t>(base + i * p.stride, false));
@@ -216,13 +270,15 @@ void copy_binary(const char* data, const PcdHeader& h, const FieldPlan& p, bool 
     }
     return;
   }
+  // Field-major: field f occupies n * SIZE * COUNT bytes, point after point.
   const std::size_t n = h.points;
-  std::size_t column_start = 0;
-  for (std::size_t k = 0; k < h.fields.size(); ++k) {
-    const std::size_t field_bytes = std::size_t(h.fields[k].size) * std::size_t(h.fields[k].count);
-    const char* base = field_major ? data + column_start : data + p.offset[k];
-    const std::size_t stride = field_major ? field_bytes : p.stride;
-    column_start += field_bytes * n;
+  std::vector<std::size_t> field_start(h.fields.size(), 0);
+  for (std::size_t f = 1; f < h.fields.size(); ++f)
+    field_start[f] = field_start[f - 1] + std::size_t(h.fields[f - 1].size) * std::size_t(h.fields[f - 1].count) * n;
+  for (std::size_t k = 0; k < p.roles.size(); ++k) {
+    const PcdField& f = h.fields[p.field[k]];
+    const std::size_t stride = std::size_t(f.size) * std::size_t(f.count);
+    const char* base = data + field_start[p.field[k]] + p.element[k] * std::size_t(f.size);
     if (p.packed_rgb[k]) {
       for (std::size_t i = 0; i < n; ++i) cloud.colors[i] = unpack_rgb(internal::load<std::uint32_t>(base + i * stride, false));
     } else if (p.roles[k].role != Role::skip) {
@@ -284,7 +340,7 @@ PointCloud read_pcd_impl(const std::filesystem::path& path) {
     if (std::size_t(compressed) > available - 8)
       throw ParseError(path, 0, "binary_compressed: compressed size " + std::to_string(compressed) + " (byte offset " + std::to_string(at) +
                                     ") exceeds the " + std::to_string(available - 8) + " bytes left in the file");
-    auto raw = std::make_unique_for_overwrite<std::uint8_t[]>(std::max<std::size_t>(uncompressed, 1));
+    ScratchBytes raw(uncompressed);
     if (uncompressed > 0 &&
         !internal::lzf_decompress(reinterpret_cast<const std::uint8_t*>(bytes.data() + at + 8), compressed, raw.get(), uncompressed))
       throw ParseError(path, 0, "binary_compressed: corrupt LZF data at byte offset " + std::to_string(at + 8) + " (expected " +
@@ -309,9 +365,9 @@ PointCloud read_pcd_impl(const std::filesystem::path& path) {
       if (tok.size() != values_per_point)
         throw ParseError(path, cur.line(), "expected " + std::to_string(values_per_point) + " values per point (FIELDS x COUNT), found " +
                                                std::to_string(tok.size()));
-      std::size_t t = 0;
-      for (std::size_t k = 0; k < h.fields.size(); ++k) {
-        const auto& f = h.fields[k];
+      for (std::size_t k = 0; k < p.roles.size(); ++k) {  // columns are in token order
+        const auto& f = h.fields[p.field[k]];
+        const std::size_t t = k;
         if (p.packed_rgb[k]) {
           std::uint32_t packed;
           if (f.type == 'F') {
@@ -337,7 +393,6 @@ PointCloud read_pcd_impl(const std::filesystem::path& path) {
                                                    " value, got " + internal::quote(tok[t]));
           internal::store_value(targets[k], i, v);
         }
-        t += std::size_t(f.count);
       }
       lines[i++] = cur.line();
     }

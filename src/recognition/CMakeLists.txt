@@ -6,5 +6,13 @@ rpk_add_module(recognition
     vector_pair_model_file.cpp
     vector_pair_detector.cpp
     pose_error.cpp
+    internal/pose_clustering.cpp
+    internal/bin_structure.cpp
+    internal/hypothesis_refinement.cpp
+    internal/detection_selection.cpp
+    hypothesis_verification.cpp
     bin_evaluation.cpp
+    ppf_feature.cpp
+    ppf_training.cpp
+    ppf_detector.cpp
   PUBLIC_DEPS rpk_core rpk_search rpk_features rpk_registration rpk_sim)

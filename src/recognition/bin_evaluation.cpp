@@ -1,13 +1,16 @@
 // Recognition benchmark on simulated bins (thesis seed 003, chapter 2 experiments): recognition rate by
-// ADD / ADD-S < 10 % of the diameter over instances with visibility > 50 %, precision over detections,
-// and detection time per scene per model.
+// ADD / ADD-S < 10 % of the diameter (Hinterstoisser et al. 2012) over instances with visibility > 50 % of
+// what one view can show, precision over detections, detection time per scene per model, and per-instance
+// records for recognition rate against occlusion. The detector is a callback (vector pairs by default).
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include "rpk/core/error.hpp"
 #include "rpk/core/timer.hpp"
 #include "rpk/recognition/bin_evaluation.hpp"
 #include "rpk/sim/bin_scene.hpp"
+#include "rpk/sim/mesh_tools.hpp"
 
 namespace rpk::recognition {
 
@@ -16,10 +19,39 @@ bool is_symmetric_part(const std::string& type) {
   return sym.count(type) > 0;
 }
 
+namespace {
+
+struct EvalModel {
+  PointCloud points;  // surface samples of the catalogue mesh (model frame)
+  double diameter = 0.0;
+};
+
+// Default detector: vector-pair models trained once per part type, cached across scenes.
+BinDetector vector_pair_detector(const BinEvaluationSettings& s, double* train_seconds) {
+  auto cache = std::make_shared<std::map<std::string, VectorPairModel>>();
+  return [s, cache, train_seconds](const PointCloud& scene, const Vector3f& sensor, const std::vector<sim::PartModel>& parts) {
+    std::vector<VectorPairModel> models;
+    for (const auto& pm : parts) {
+      if (!cache->count(pm.name)) {
+        Timer t;
+        cache->emplace(pm.name, train_vector_pair_model(pm.mesh, pm.name, s.train));
+        *train_seconds += t.seconds();
+      }
+      models.push_back(cache->at(pm.name));
+    }
+    DetectSettings ds = s.detect;
+    ds.sensor_position = sensor;
+    return detect_vector_pairs(scene, models, ds);
+  };
+}
+
+}  // namespace
+
 BinEvaluationResult evaluate_on_bins(const BinEvaluationSettings& s) {
   if (s.scenes < 1) throw InvalidArgument("evaluate_on_bins: scenes must be >= 1");
   BinEvaluationResult out;
-  std::map<std::string, VectorPairModel> trained;
+  const BinDetector detector = s.detector ? s.detector : vector_pair_detector(s, &out.train_seconds);
+  std::map<std::string, EvalModel> eval_models;
   for (int k = 0; k < s.scenes; ++k) {
     sim::BinSettings bs = sim::bin_preset(s.preset);
     if (!s.part_types.empty()) bs.part_types = s.part_types;
@@ -27,43 +59,58 @@ BinEvaluationResult evaluate_on_bins(const BinEvaluationSettings& s) {
     bs.seed = s.first_seed + std::uint64_t(k);
     bs.parallel = s.detect.parallel;
     const sim::BinScene scene = sim::simulate_bin(bs);
-    std::vector<VectorPairModel> models;
-    for (const auto& pm : scene.models) {
-      if (!trained.count(pm.name)) {
-        Timer t;
-        trained.emplace(pm.name, train_vector_pair_model(pm.mesh, pm.name, s.train));
-        out.train_seconds += t.seconds();
+    for (const auto& pm : scene.models)
+      if (!eval_models.count(pm.name)) {
+        EvalModel em;
+        em.points = sim::sample_surface(pm.mesh, 1000, 7);
+        em.diameter = bounding_box(em.points).diagonal();
+        eval_models.emplace(pm.name, std::move(em));
       }
-      models.push_back(trained.at(pm.name));
-    }
-    DetectSettings ds = s.detect;
-    ds.sensor_position = scene.T_scene_scanner.translation().cast<float>();
-    const DetectResult r = detect_vector_pairs(scene.scan.cloud, models, ds);
+    const Vector3f sensor = scene.T_scene_scanner.translation().cast<float>();
+    const DetectResult r = detector(scene.scan.cloud, sensor, scene.models);
     out.total_detect_seconds += r.seconds;
-    out.model_runs += int(models.size());
+    out.model_runs += int(scene.models.size());
     // Match detections to instances.
-    std::vector<char> found(scene.parts.size(), 0);
+    const std::size_t first_instance = out.instance_records.size();
+    for (const auto& part : scene.parts) {
+      InstanceRecord ir;
+      ir.seed = bs.seed;
+      ir.type = part.type;
+      ir.instance_id = part.instance_id;
+      ir.visibility = part.visibility;
+      out.instance_records.push_back(ir);
+    }
     int correct = 0;
     for (const auto& d : r.detections) {
-      const VectorPairModel& m = models[std::size_t(d.model_index)];
-      bool ok = false;
-      for (std::size_t i = 0; i < scene.parts.size(); ++i) {
-        const auto& part = scene.parts[i];
-        if (part.type != m.name) continue;
-        const double err = is_symmetric_part(part.type) ? adds_error(m.cloud, d.T_scene_model, part.T_scene_model)
-                                                        : add_error(m.cloud, d.T_scene_model, part.T_scene_model);
-        if (err < s.add_threshold * m.diameter) {
-          ok = true;
-          found[i] = 1;
+      DetectionRecord dr;
+      dr.seed = bs.seed;
+      dr.type = d.model;
+      dr.score = d.score;
+      const auto em = eval_models.find(d.model);
+      if (em != eval_models.end()) {
+        for (std::size_t i = 0; i < scene.parts.size(); ++i) {
+          const auto& part = scene.parts[i];
+          if (part.type != d.model) continue;
+          const double err = (is_symmetric_part(part.type) ? adds_error(em->second.points, d.T_scene_model, part.T_scene_model)
+                                                           : add_error(em->second.points, d.T_scene_model, part.T_scene_model)) /
+                             em->second.diameter;
+          auto& ir = out.instance_records[first_instance + i];
+          ir.error = std::min(ir.error, err);
+          dr.error = std::min(dr.error, err);
+          if (err < s.add_threshold) {
+            ir.found = true;
+            dr.correct = true;
+          }
         }
       }
-      correct += ok;
+      correct += dr.correct;
+      out.detection_records.push_back(dr);
     }
     int inst = 0, hit = 0;
-    for (std::size_t i = 0; i < scene.parts.size(); ++i)
-      if (scene.parts[i].visibility > s.min_visibility) {
+    for (std::size_t i = first_instance; i < out.instance_records.size(); ++i)
+      if (out.instance_records[i].visibility > s.min_visibility) {
         ++inst;
-        hit += found[i];
+        hit += out.instance_records[i].found;
       }
     out.instances += inst;
     out.found += hit;
@@ -71,7 +118,7 @@ BinEvaluationResult evaluate_on_bins(const BinEvaluationSettings& s) {
     out.correct_detections += correct;
     std::ostringstream line;
     line << "seed " << bs.seed << ": " << hit << "/" << inst << " visible instances found, " << correct << "/"
-         << r.detections.size() << " detections correct, " << r.seconds << " s for " << models.size() << " models";
+         << r.detections.size() << " detections correct, " << r.seconds << " s for " << scene.models.size() << " models";
     out.per_scene.push_back(line.str());
   }
   return out;

@@ -7,14 +7,21 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <tuple>
 #include <unordered_map>
+#include "internal/bin_structure.hpp"
+#include "internal/detection_selection.hpp"
+#include "internal/hypothesis_refinement.hpp"
 #include "internal/pair_frame.hpp"
+#include "internal/pose_clustering.hpp"
 #include "internal/sphere_shell.hpp"
+#include "internal/strided_indices.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/core/random.hpp"
 #include "rpk/core/timer.hpp"
 #include "rpk/features/normals.hpp"
 #include "rpk/features/voxel_downsample.hpp"
+#include "rpk/recognition/hypothesis_verification.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
 #include "rpk/registration/icp.hpp"
 #include "rpk/registration/registration_target.hpp"
@@ -23,73 +30,49 @@
 namespace rpk::recognition {
 namespace {
 
-struct Vote {
-  Isometry3d T;
-  std::array<int, 3> cell;
-};
+using internal::strided_indices;
 
-std::vector<std::size_t> strided(std::size_t n, std::size_t k) {
-  std::vector<std::size_t> out;
-  if (n <= k) {
-    out.resize(n);
-    std::iota(out.begin(), out.end(), std::size_t(0));
-  } else {
-    for (std::size_t i = 0; i < k; ++i) out.push_back(i * n / k);
-  }
-  return out;
-}
-
-// Hash table key -> pair indices. Each pair is entered under its own bin and, per angle, the neighbouring
-// bin on the nearer side, so scene descriptors just across a bin boundary still match.
-std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> build_hash(const VectorPairModel& m) {
+// Hash table key -> model pair indices (exact descriptor bin). Pairs whose descriptor is frequent on the
+// model (Ph(v) relative to the most frequent bin above max_occurrence; e.g. three coplanar normals on a
+// flat face) are left out: a scene triplet on any flat patch matches them at every in-plane offset and
+// their votes pile up between neighbouring parts. Buckets of frequent (non-distinctive)
+// keys are thinned evenly to at most `max_bucket` pairs; each vote then weighs 1 / bucket size, so one
+// scene triplet casts one unit of weight in total whatever its key's frequency.
+std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> build_hash(const VectorPairModel& m, int max_bucket,
+                                                                        double max_occurrence) {
   std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> h;
-  const int B = m.bins();
   for (std::size_t i = 0; i < m.pairs.size(); ++i) {
+    if (double(m.pairs[i].occurrence) > max_occurrence) continue;  // not distinctive (Eq. 2.7)
     std::uint32_t key;
-    std::array<float, 3> ang;
-    if (!vector_pair_key(m.pairs[i].points, m.pairs[i].normals, m.angle_step, key, &ang)) continue;
-    std::array<std::array<int, 2>, 3> opts;
-    for (int a = 0; a < 3; ++a) {
-      const double x = ang[std::size_t(a)] / m.angle_step;
-      const int q = std::clamp(int(x), 0, B - 1);
-      const int other = (x - q < 0.5) ? q - 1 : q + 1;
-      opts[std::size_t(a)] = {q, (other >= 0 && other < B) ? other : q};
-    }
-    std::vector<std::uint32_t> keys;
-    for (int i0 : opts[0])
-      for (int i1 : opts[1])
-        for (int i2 : opts[2]) keys.push_back(std::uint32_t(i0 + B * (i1 + B * i2)));
-    std::sort(keys.begin(), keys.end());
-    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-    for (auto k : keys) h[k].push_back(std::uint32_t(i));
+    if (vector_pair_key(m.pairs[i].points, m.pairs[i].normals, m.angle_step, key)) h[key].push_back(std::uint32_t(i));
   }
+  if (max_bucket > 0)
+    for (auto& [k, v] : h) {
+      if (v.size() <= std::size_t(max_bucket)) continue;
+      std::vector<std::uint32_t> thin;
+      for (std::size_t i : strided_indices(v.size(), std::size_t(max_bucket))) thin.push_back(v[i]);
+      v = std::move(thin);
+    }
   return h;
 }
 
-struct Support {
-  int facing = 0;
-  int supported = 0;
+// A vote in compact form: pose of the model's centroid frame in the scene.
+struct CompactVote {
+  Eigen::Vector3f t;
+  Eigen::Quaternionf q;
+  float weight;
 };
 
-// Visibility-aware alignment (Eq. 2.15-2.17): only model points whose normal faces the sensor count;
-// a facing point is supported when a scene point lies within `gate` with a compatible normal.
-Support alignment_support(const VectorPairModel& m, const Isometry3d& T, const KdTree& tree, const PointCloud& scene,
-                          const Vector3f& sensor, float gate, float cos_normal, std::vector<std::size_t>* facing_idx) {
-  Support s;
-  const Eigen::Matrix3f R = T.linear().cast<float>();
-  const Vector3f t = T.translation().cast<float>();
-  for (std::size_t i = 0; i < m.cloud.size(); ++i) {
-    const Vector3f p = R * m.cloud.positions[i] + t;
-    const Vector3f n = R * m.cloud.normals[i];
-    if (n.dot((sensor - p).normalized()) <= 0.1f) continue;  // Eq. (2.16): back-facing points are not expected
-    ++s.facing;
-    if (facing_idx) facing_idx->push_back(i);
-    Neighbor nb;
-    if (tree.nearest(p, nb) && nb.squared_distance <= gate * gate && std::abs(scene.normals[nb.index].dot(n)) >= cos_normal)
-      ++s.supported;
+struct CellKey {
+  int x, y, z;
+  bool operator==(const CellKey& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+struct CellKeyHash {
+  std::size_t operator()(const CellKey& c) const {
+    return std::size_t(std::uint64_t(std::uint32_t(c.x)) * 73856093u ^ std::uint64_t(std::uint32_t(c.y)) * 19349663u ^
+                       std::uint64_t(std::uint32_t(c.z)) * 83492791u);
   }
-  return s;
-}
+};
 
 }  // namespace
 
@@ -99,8 +82,9 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   if (models.empty()) throw InvalidArgument("detect: no models given");
   const PointCloud finite = remove_non_finite(scene_in);
   if (finite.size() < 10) throw InvalidArgument("detect: scene has " + std::to_string(finite.size()) + " finite points (need >= 10)");
-  double dmin = models[0].diameter;
+  double dmin = models[0].diameter, dmax = 0.0;
   for (const auto& m : models) {
+    dmax = std::max(dmax, m.diameter);
     if (m.pairs.empty() || m.cloud.empty()) throw InvalidArgument("detect: model '" + m.name + "' has no pairs or points");
     dmin = std::min(dmin, m.diameter);
   }
@@ -120,34 +104,18 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   PointCloud scene = voxel_downsample(finite, vs).cloud;
   scene.labels.clear();
   if (s.remove_dominant_plane && scene.size() >= 10) {
-    // Bin floor: RANSAC plane with the most inliers; removed when it holds a large share of the scene.
-    Rng rng(s.seed);
-    const float gate_plane = float(s.plane_distance * vs.voxel_size);
-    std::size_t best = 0;
-    Vector3f best_n = Vector3f::UnitZ();
-    float best_d = 0.0f;
-    for (int it = 0; it < 200; ++it) {
-      const auto id = rng.sample_indices(scene.size(), 3);
-      const Vector3f a = scene.positions[id[0]], b = scene.positions[id[1]], c = scene.positions[id[2]];
-      Vector3f n = (b - a).cross(c - a);
-      if (n.norm() < 1e-12f) continue;
-      n.normalize();
-      const float d = -n.dot(a);
-      std::size_t cnt = 0;
-      for (const auto& p : scene.positions) cnt += std::abs(n.dot(p) + d) <= gate_plane;
-      if (cnt > best) {
-        best = cnt;
-        best_n = n;
-        best_d = d;
-      }
-    }
-    if (double(best) >= s.plane_min_fraction * double(scene.size())) {
-      std::vector<std::size_t> keep;
-      for (std::size_t i = 0; i < scene.size(); ++i)
-        if (std::abs(best_n.dot(scene.positions[i]) + best_d) > gate_plane) keep.push_back(i);
-      scene = select(scene, keep);
-      result.plane_points_removed = best;
-    }
+    // Bin structure (floor, walls): RANSAC planes whose connected inlier regions are larger than any
+    // model; a planar face of a part (or several coplanar parts side by side) is kept.
+    internal::BinStructureSettings bss;
+    bss.plane_distance = float(s.plane_distance * vs.voxel_size);
+    bss.min_fraction = s.plane_min_fraction;
+    bss.min_extent = s.plane_min_extent * dmax;
+    bss.connect_gap = 3.0f * vs.voxel_size;
+    bss.max_planes = s.max_planes;
+    bss.seed = s.seed;
+    const internal::BinStructureResult bin = internal::remove_bin_structure(scene, bss);
+    result.plane_points_removed = bin.removed;
+    if (bin.removed > 0) scene = select(scene, bin.keep);
   }
   if (scene.size() < 10) {
     result.message = "no detections: scene has too few points after downsampling";
@@ -172,47 +140,65 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   order.resize(std::size_t(s.curvature_fraction * double(order.size())));
   std::sort(order.begin(), order.end());
   std::vector<std::size_t> refs;
-  for (std::size_t i : strided(order.size(), std::size_t(s.max_reference_points))) refs.push_back(order[i]);
+  for (std::size_t i : strided_indices(order.size(), std::size_t(s.max_reference_points))) refs.push_back(order[i]);
   result.reference_points = refs.size();
 
   registration::RegistrationTargetSettings rts;
   rts.need_normals = true;
   rts.num_threads = s.parallel.num_threads;
   const registration::RegistrationTarget target(scene, rts);
-  const float gate = float(s.inlier_distance * vs.voxel_size);
-  const float cos_normal = float(std::cos(s.inlier_normal_angle));
+  const internal::ScoringScene scoring_scene{scene, tree, target};
+  internal::RefinementSettings refinement;
+  refinement.support.sensor_position = s.sensor_position;
+  refinement.support.gate = float(s.inlier_distance * vs.voxel_size);
+  refinement.support.cos_normal = float(std::cos(s.inlier_normal_angle));
+  refinement.support.ignore_normal_sign = true;
+  refinement.icp.cost = s.icp_point_to_plane ? registration::IcpCost::point_to_plane : registration::IcpCost::point_to_point;
+  refinement.icp.max_correspondence_distance = 3.0 * vs.voxel_size;
+  refinement.icp.max_iterations = s.icp_iterations;
+  refinement.keep_initial_if_better = true;
+  refinement.min_score = s.min_score;
+  refinement.min_support = s.min_support;
+  refinement.initial_support_fraction = s.initial_support_fraction;
 
   std::vector<Detection> candidates;
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
     const VectorPairModel& m = models[mi];
-    const auto hash = build_hash(m);
+    const auto hash = build_hash(m, s.max_bucket, s.max_occurrence);
     std::vector<Isometry3d> model_frames(m.pairs.size(), Isometry3d::Identity());
     for (std::size_t i = 0; i < m.pairs.size(); ++i) internal::pair_frame(m.pairs[i].points, model_frames[i]);
     const float tol = float(m.shell_tolerance * m.diameter);
     const double cell = s.translation_cell * m.diameter;
     const Eigen::Vector3d c_model = m.centroid.cast<double>();
+    // Model frame -> centroid frame, so voting cells measure where the part's centre lands.
+    std::vector<Isometry3d> model_frames_inv(m.pairs.size());
+    for (std::size_t i = 0; i < m.pairs.size(); ++i)
+      model_frames_inv[i] = model_frames[i].inverse() * Isometry3d(Eigen::Translation3d(c_model));
 
-    std::vector<std::vector<Vote>> per_ref(refs.size());
+    std::vector<std::vector<CompactVote>> per_ref(refs.size());
     std::vector<std::size_t> triplets(refs.size(), 0);
     parallel_for(
         refs.size(),
         [&](std::size_t b, std::size_t e) {
           std::vector<Neighbor> nb;
+          std::vector<std::uint32_t> q2ok;
           for (std::size_t r = b; r < e; ++r) {
             const std::size_t ip = refs[r];
             const Vector3f P = scene.positions[ip];
             const auto q1 = internal::sphere_shell(tree, P, m.l1, tol, nb, &valid);
             const auto q2 = internal::sphere_shell(tree, P, m.l2, tol, nb, &valid);
-            std::vector<std::uint32_t> q2ok;
-            for (std::size_t a : strided(q1.size(), std::size_t(s.candidates_per_shell))) {
+            const float cos_lo = float(std::cos(std::min(3.14159265, m.theta + m.theta_tolerance)));
+            const float cos_hi = float(std::cos(std::max(0.0, m.theta - m.theta_tolerance)));
+            std::vector<Vector3f> q2dir(q2.size());
+            for (std::size_t j = 0; j < q2.size(); ++j) q2dir[j] = (scene.positions[q2[j]] - P).normalized();
+            for (std::size_t a : strided_indices(q1.size(), std::size_t(s.candidates_per_shell))) {
               const Vector3f A = (scene.positions[q1[a]] - P).normalized();
               q2ok.clear();
-              for (std::uint32_t j : q2) {
-                const Vector3f Bv = (scene.positions[j] - P).normalized();
-                const double ang = std::acos(std::clamp(double(A.dot(Bv)), -1.0, 1.0));
-                if (std::abs(ang - m.theta) <= m.theta_tolerance) q2ok.push_back(j);
+              for (std::size_t j = 0; j < q2.size(); ++j) {
+                const float c = A.dot(q2dir[j]);
+                if (c >= cos_lo && c <= cos_hi) q2ok.push_back(q2[j]);
               }
-              for (std::size_t jj : strided(q2ok.size(), std::size_t(s.q2_per_q1))) {
+              for (std::size_t jj : strided_indices(q2ok.size(), std::size_t(s.q2_per_q1))) {
                 const std::uint32_t j = q2ok[jj];
                 const std::array<Vector3f, 3> pts{P, scene.positions[q1[a]], scene.positions[j]};
                 const std::array<Vector3f, 3> nrm{scene.normals[ip], scene.normals[q1[a]], scene.normals[j]};
@@ -223,147 +209,89 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
                 if (it == hash.end()) continue;
                 Isometry3d Fs;
                 if (!internal::pair_frame(pts, Fs)) continue;
+                const float w = s.weight_by_bucket ? 1.0f / float(it->second.size()) : 1.0f;
                 for (std::uint32_t pi : it->second) {
-                  const Isometry3d T = Fs * model_frames[pi].inverse();  // Eq. (2.10)
-                  const Eigen::Vector3d c = T * c_model;
-                  per_ref[r].push_back({T, {int(std::floor(c.x() / cell)), int(std::floor(c.y() / cell)), int(std::floor(c.z() / cell))}});
+                  const Isometry3d T = Fs * model_frames_inv[pi];  // Eq. (2.10), centroid frame
+                  per_ref[r].push_back({T.translation().cast<float>(), Eigen::Quaternionf(T.linear().cast<float>()), w});
                 }
               }
             }
           }
         },
         ParallelSettings{s.parallel.num_threads, 4});
-    // Translation voting grid.
-    std::map<std::array<int, 3>, std::vector<const Vote*>> grid;
-    std::size_t matches = 0;
+    for (auto t : triplets) result.triplets += t;
+    // Translation voting grid (weights summed in reference order: deterministic), then only the votes
+    // around the heaviest cells go to rotation clustering.
+    std::unordered_map<CellKey, double, CellKeyHash> cell_weight;
+    auto cell_of = [&](const Eigen::Vector3f& t) {
+      return CellKey{int(std::floor(t.x() / cell)), int(std::floor(t.y() / cell)), int(std::floor(t.z() / cell))};
+    };
+    std::size_t nvotes = 0;
     for (const auto& v : per_ref)
       for (const auto& x : v) {
-        grid[x.cell].push_back(&x);
-        ++matches;
+        cell_weight[cell_of(x.t)] += x.weight;
+        ++nvotes;
       }
-    result.matches += matches;
-    for (auto t : triplets) result.triplets += t;
-    // Cells ranked by votes in their 3x3x3 neighbourhood would be better; a cell plus its own votes is used.
-    std::vector<std::pair<std::size_t, std::array<int, 3>>> cells;
-    for (const auto& [c, v] : grid) cells.push_back({v.size(), c});
-    std::stable_sort(cells.begin(), cells.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-    // Rotation clustering within the top cells (greedy, seeds in vote order).
-    struct Cluster {
-      Isometry3d T;
-      int votes;
-      Eigen::Quaterniond q_seed;
-      Eigen::Vector4d q_sum;
-      Eigen::Vector3d t_sum;
-    };
-    std::vector<Cluster> clusters;
-    const std::size_t top_cells = std::min<std::size_t>(cells.size(), std::size_t(s.max_hypotheses) * 2);
-    for (std::size_t ci = 0; ci < top_cells; ++ci) {
-      std::vector<Cluster> local;
-      for (const Vote* v : grid[cells[ci].second]) {
-        bool merged = false;
-        for (auto& c : local) {
-          const double ang = Eigen::AngleAxisd(c.T.linear().transpose() * v->T.linear()).angle();
-          if (ang < s.rotation_cluster) {
-            ++c.votes;
-            Eigen::Quaterniond q(v->T.linear());
-            if (q.dot(c.q_seed) < 0) q.coeffs() = -q.coeffs();
-            c.q_sum += q.coeffs();
-            c.t_sum += v->T.translation();
-            merged = true;
-            break;
-          }
+    result.matches += nvotes;
+    std::vector<std::pair<double, CellKey>> ranked;
+    ranked.reserve(cell_weight.size());
+    for (const auto& [c, w] : cell_weight) ranked.push_back({w, c});
+    std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
+      if (a.first != b.first) return a.first > b.first;
+      return std::tie(a.second.x, a.second.y, a.second.z) < std::tie(b.second.x, b.second.y, b.second.z);
+    });
+    std::unordered_map<CellKey, char, CellKeyHash> keep_cell;
+    for (std::size_t k = 0; k < std::min<std::size_t>(ranked.size(), std::size_t(s.voting_cells)); ++k)
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) keep_cell[{ranked[k].second.x + dx, ranked[k].second.y + dy, ranked[k].second.z + dz}] = 1;
+    std::vector<internal::PoseVote> votes;
+    for (const auto& v : per_ref)
+      for (const auto& x : v)
+        if (keep_cell.count(cell_of(x.t))) {
+          Isometry3d T = Isometry3d::Identity();
+          T.linear() = x.q.cast<double>().normalized().toRotationMatrix();
+          T.translation() = x.t.cast<double>();
+          votes.push_back({T, x.weight});
         }
-        if (!merged) {
-          const Eigen::Quaterniond q(v->T.linear());
-          local.push_back({v->T, 1, q, q.coeffs(), v->T.translation()});
-        }
-      }
-      for (auto& c : local) {  // cluster mean pose (quaternion average, sign-aligned to the seed)
-        Eigen::Quaterniond q;
-        q.coeffs() = c.q_sum.normalized();
-        c.T.linear() = q.toRotationMatrix();
-        c.T.translation() = c.t_sum / double(c.votes);
-      }
-      clusters.insert(clusters.end(), local.begin(), local.end());
+    per_ref.clear();
+    per_ref.shrink_to_fit();
+    internal::PoseClusteringSettings pcs;
+    pcs.translation_cell = cell;
+    pcs.rotation_radius = s.rotation_cluster;
+    pcs.max_clusters = s.max_hypotheses * 4;
+    std::vector<internal::PoseCluster> all_clusters = internal::cluster_poses(votes, pcs);
+    // At most a few rotations per location: a rotationally symmetric part otherwise fills every slot
+    // with rotated copies of itself and hides the other instances.
+    std::vector<internal::PoseCluster> clusters;
+    for (const auto& c : all_clusters) {
+      int near = 0;
+      for (const auto& k : clusters)
+        near += (k.T_scene_model.translation() - c.T_scene_model.translation()).norm() < s.location_radius * m.diameter;
+      if (near >= s.max_hypotheses_per_location) continue;
+      clusters.push_back(c);
+      if (clusters.size() >= std::size_t(s.max_hypotheses)) break;
     }
-    std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) { return a.votes > b.votes; });
-    if (clusters.size() > std::size_t(s.max_hypotheses)) clusters.resize(std::size_t(s.max_hypotheses));
+    const Isometry3d T_centroid_model = Isometry3d(Eigen::Translation3d(-c_model));
+    for (auto& c : clusters) c.T_scene_model = c.T_scene_model * T_centroid_model;
 
     // Verify: score, ICP on the facing model points, re-score.
-    std::vector<Detection> dets(clusters.size());
-    std::vector<char> ok(clusters.size(), 0);
-    parallel_for(
-        clusters.size(),
-        [&](std::size_t b, std::size_t e) {
-          for (std::size_t h = b; h < e; ++h) {
-            std::vector<std::size_t> facing;
-            const Support s0 = alignment_support(m, clusters[h].T, tree, scene, s.sensor_position, gate * 2.0f, cos_normal, &facing);
-            if (s0.supported < s.min_support / 2 || facing.size() < 6) continue;
-            registration::IcpSettings is;
-            is.cost = registration::IcpCost::point_to_plane;
-            is.initial_guess = clusters[h].T;
-            is.max_correspondence_distance = 3.0 * vs.voxel_size;
-            is.max_iterations = s.icp_iterations;
-            is.num_threads = 1;
-            const auto icp = registration::icp(select(m.cloud, facing), target, is);
-            const Isometry3d T = is_finite(icp.T_target_source) ? orthonormalized(icp.T_target_source) : clusters[h].T;
-            const Support s1 = alignment_support(m, T, tree, scene, s.sensor_position, gate, cos_normal, nullptr);
-            Detection d;
-            d.model = m.name;
-            d.model_index = int(mi);
-            d.T_scene_model = T;
-            d.support = s1.supported;
-            d.score = s1.facing > 0 ? double(s1.supported) / double(s1.facing) : 0.0;
-            d.votes = clusters[h].votes;
-            d.visibility = d.score;
-            d.icp_rmse = icp.rmse;
-            if (d.score >= s.min_score && d.support >= s.min_support) {
-              dets[h] = d;
-              ok[h] = 1;
-            }
-          }
-        },
-        ParallelSettings{s.parallel.num_threads, 1});
-    for (std::size_t h = 0; h < dets.size(); ++h)
-      if (ok[h]) candidates.push_back(dets[h]);
+    std::vector<internal::Hypothesis> hypotheses;
+    for (const auto& c : clusters) hypotheses.push_back({c.T_scene_model, c.votes});
+    // Cluster poses are coarse (often 0.2-0.3 D off): ICP starts with a gate of icp_start_distance x D
+    // that shrinks each iteration down to the fixed gate of 3 scene voxels.
+    internal::RefinementSettings model_refinement = refinement;
+    model_refinement.icp.max_correspondence_distance = std::max(s.icp_start_distance * m.diameter, 3.0 * vs.voxel_size);
+    model_refinement.icp.distance_shrink_factor = s.icp_distance_shrink;
+    model_refinement.icp.min_correspondence_distance = 3.0 * vs.voxel_size;
+    for (auto& d : internal::refine_hypotheses(m.cloud, m.name, int(mi), hypotheses, scoring_scene, model_refinement, s.parallel.num_threads))
+      candidates.push_back(std::move(d));
   }
 
-  // NMS: best score x support first; drop candidates whose centre is near an accepted one.
-  std::stable_sort(candidates.begin(), candidates.end(), [](const Detection& a, const Detection& b) {
-    const double qa = a.score * a.support, qb = b.score * b.support;
-    return qa != qb ? qa > qb : a.support > b.support;
-  });
-  for (const auto& c : candidates) {
-    const auto& mc = models[std::size_t(c.model_index)];
-    const Eigen::Vector3d pc = c.T_scene_model * mc.centroid.cast<double>();
-    bool dup = false;
-    for (const auto& a : result.detections) {
-      const auto& ma = models[std::size_t(a.model_index)];
-      const Eigen::Vector3d pa = a.T_scene_model * ma.centroid.cast<double>();
-      if ((pc - pa).norm() < s.nms_distance * std::min(mc.diameter, ma.diameter)) {
-        dup = true;
-        break;
-      }
-    }
-    if (!dup) result.detections.push_back(c);
-  }
-  // Pick list: most exposed first (visibility, then closer to the sensor).
-  result.pick_order.resize(result.detections.size());
-  std::iota(result.pick_order.begin(), result.pick_order.end(), 0);
-  auto dist = [&](int i) {
-    const auto& d = result.detections[std::size_t(i)];
-    return (d.T_scene_model * models[std::size_t(d.model_index)].centroid.cast<double>() - s.sensor_position.cast<double>()).norm();
-  };
-  std::stable_sort(result.pick_order.begin(), result.pick_order.end(), [&](int a, int b) {
-    const double va = result.detections[std::size_t(a)].visibility, vb = result.detections[std::size_t(b)].visibility;
-    if (std::abs(va - vb) > 0.05) return va > vb;
-    return dist(a) < dist(b);
-  });
-  if (result.detections.empty())
-    result.message = result.matches == 0 ? "no detections: no scene triplet matched any model pair"
-                                         : "no detections: no hypothesis passed the alignment score";
-  else
-    result.message = std::to_string(result.detections.size()) + " detections";
+  // Hypothesis verification (chapter 5) over all models' candidates, then NMS as a safety net, pick list.
+  internal::select_detections(scene, std::move(candidates), internal::selection_models(models),
+                              internal::selection_settings(s), result);
+  internal::set_result_message(result, "no scene triplet matched any model pair", "no hypothesis passed the alignment score");
   result.seconds = timer.seconds();
   return result;
 }

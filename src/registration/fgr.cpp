@@ -11,6 +11,7 @@
 #include "rpk/core/parallel.hpp"
 #include "rpk/core/random.hpp"
 #include "rpk/core/timer.hpp"
+#include "registration/internal/global_result.hpp"
 
 namespace rpk::registration {
 
@@ -125,15 +126,8 @@ GlobalRegistrationResult fgr_registration(const PointCloud& source, const PointC
     if (it % 4 == 3 && mu > mu_min) mu = std::max(mu_min, mu / s.division_factor);  // graduated non-convexity
   }
   res.iterations = it;
-  std::size_t inl = 0;
-  const double gate2 = s.max_correspondence_distance * s.max_correspondence_distance;
-  for (std::size_t i = 0; i < m; ++i) inl += (T * sp[i] - tp[i]).squaredNorm() <= gate2 ? 1 : 0;
-  res.num_inlier_correspondences = inl;
-  res.T_target_source = T;
-  const AlignmentScore score = evaluate_alignment(source, target, T, s.max_correspondence_distance, s.num_threads);
-  res.num_inliers = score.num_inliers;
-  res.fitness = score.fitness;
-  res.rmse = score.rmse;
+  const std::size_t inl = registration_internal::fill_global_result(res, source, target, sp, tp, T, s.max_correspondence_distance,
+                                                                    s.num_threads);
   res.success = inl >= std::size_t(std::max(3, s.min_correspondences));
   res.message = res.success ? "ok" : "too few correspondences agree with the result (" + std::to_string(inl) + ")";
   res.timings.solve = res.timings.total = total.seconds();

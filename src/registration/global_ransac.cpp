@@ -10,6 +10,7 @@
 #include "rpk/core/parallel.hpp"
 #include "rpk/core/timer.hpp"
 #include "rpk/core/umeyama.hpp"
+#include "registration/internal/global_result.hpp"
 
 namespace rpk::registration {
 namespace {
@@ -185,14 +186,7 @@ GlobalRegistrationResult ransac_registration(const PointCloud& source, const Poi
     if (in_s.size() < 3 || !kabsch(in_s.data(), in_t.data(), in_s.size(), Tn)) break;
     T = Tn;
   }
-  std::size_t inl = 0;
-  for (std::size_t i = 0; i < m; ++i) inl += (T * sp[i] - tp[i]).squaredNorm() <= gate2 ? 1 : 0;
-  res.T_target_source = T;
-  res.num_inlier_correspondences = inl;
-  const AlignmentScore score = evaluate_alignment(source, target, T, s.max_correspondence_distance, s.num_threads);
-  res.num_inliers = score.num_inliers;
-  res.fitness = score.fitness;
-  res.rmse = score.rmse;
+  registration_internal::fill_global_result(res, source, target, sp, tp, T, s.max_correspondence_distance, s.num_threads);
   res.success = true;
   res.message = "ok";
   res.timings.solve = res.timings.total = total.seconds();

@@ -17,6 +17,7 @@
 #include "rpk/core/timer.hpp"
 #include "rpk/features/normals.hpp"
 #include "rpk/features/voxel_downsample.hpp"
+#include "registration/internal/cached_nearest.hpp"
 #include "registration/internal/finite_points.hpp"
 
 namespace rpk::registration {
@@ -110,7 +111,9 @@ struct Workspace {
   std::vector<float> squared_distance;
   std::vector<float> kernel_residual;
   std::vector<double> scratch;
+  registration_internal::CachedNearest nearest;  // k-d tree answers reused while provably unchanged
   void resize(std::size_t n, bool normals) {
+    nearest.reset(n);
     moved.resize(n);
     if (normals) moved_normals.resize(n);
     match.resize(n);
@@ -318,7 +321,8 @@ class IcpRunner {
         n, std::size_t(0),
         [&](std::size_t b, std::size_t e) {
           std::size_t local = 0;
-          Neighbor nb{};
+          const float gate_f = float(gate);
+          bool searched = false;  // (whether the tree was used; not needed here)
           for (std::size_t i = b; i < e; ++i) {
             const Eigen::Vector3f q = R * src_.points[i] + t;
             ws_.moved[i] = q;
@@ -326,8 +330,8 @@ class IcpRunner {
             ws_.match[i] = -1;
             std::int32_t j = -1;
             if (s_.correspondence == CorrespondenceMode::nearest_neighbor) {
-              if (!tgt_.tree().nearest(q, nb)) continue;
-              j = std::int32_t(nb.index);
+              j = ws_.nearest.find(tgt_.tree(), i, q, gate_f, searched);
+              if (j < 0) continue;
             } else {
               const auto px = tgt_.camera()->project(q.cast<double>());
               if (!px) continue;

@@ -1,6 +1,7 @@
 // 2D ICP: point-to-point (Besl & McKay 1992; closed-form 2D step, Umeyama 1991) and point-to-line
 // (Censi 2008, PL-ICP metric, solved here by Gauss-Newton steps about the source centroid), with a
-// shrinking correspondence gate and trimming of the worst matches.
+// shrinking correspondence gate, trimming of the worst matches, optional coarse-to-fine iterations, and
+// exact nearest neighbours from NearestGrid2d seeded with each point's previous match.
 #include "rpk/registration/icp_2d.hpp"
 
 #include <algorithm>
@@ -21,6 +22,32 @@ struct Match {
   std::size_t target;
   double residual;    // point-to-point distance or |point-to-line distance|
 };
+
+/// Closed-form 2D rigid step mapping the matched source points onto their targets (same estimate as
+/// rigid_transform_2d, accumulated straight from the matches without copying them).
+bool rigid_step(const std::vector<Match>& m, const std::vector<Eigen::Vector2d>& tp, SE2& T) {
+  if (m.size() < 2) return false;
+  Eigen::Vector2d cs = Eigen::Vector2d::Zero(), cd = Eigen::Vector2d::Zero();
+  for (const auto& x : m) {
+    cs += x.p;
+    cd += tp[x.target];
+  }
+  cs /= double(m.size());
+  cd /= double(m.size());
+  double sxx = 0.0, sxy = 0.0, spread = 0.0;
+  for (const auto& x : m) {
+    const Eigen::Vector2d a = x.p - cs, b = tp[x.target] - cd;
+    sxx += a.dot(b);
+    sxy += a.x() * b.y() - a.y() * b.x();
+    spread += a.squaredNorm();
+  }
+  if (spread < 1e-18) return false;
+  T.theta = std::atan2(sxy, sxx);
+  const Eigen::Vector2d t = cd - T.rotation() * cs;
+  T.x = t.x();
+  T.y = t.y();
+  return true;
+}
 
 }  // namespace
 
@@ -57,16 +84,17 @@ bool rigid_transform_2d(const std::vector<Eigen::Vector2d>& src, const std::vect
   return true;
 }
 
-Icp2dTarget::Icp2dTarget(std::vector<Eigen::Vector2d> points, const Icp2dSettings& settings) : points_(std::move(points)) {
-  std::vector<Eigen::Vector2f> pf(points_.size());
-  for (std::size_t i = 0; i < points_.size(); ++i) pf[i] = points_[i].cast<float>();
-  tree_ = std::make_unique<KdTreeT<2>>(std::move(pf));
+Icp2dTarget::Icp2dTarget(std::vector<Eigen::Vector2d> points, const Icp2dSettings& settings)
+    : points_(std::move(points)), grid_(points_, default_grid_cell) {
   normals_.assign(points_.size(), Eigen::Vector2d::Zero());
   if (points_.size() < 2) return;
+  std::vector<Eigen::Vector2f> pf(points_.size());
+  for (std::size_t i = 0; i < points_.size(); ++i) pf[i] = points_[i].cast<float>();
+  const KdTreeT<2> tree(std::move(pf));
   const std::size_t k = std::size_t(std::max(2, settings.line_neighbors));
   const double max_d2 = settings.max_line_neighbor_distance * settings.max_line_neighbor_distance;
   for (std::size_t i = 0; i < points_.size(); ++i) {
-    const auto nn = tree_->knn(points_[i].cast<float>(), k);
+    const auto nn = tree.knn(points_[i].cast<float>(), k);
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
     int n = 0;
     for (const auto& nb : nn)
@@ -91,26 +119,12 @@ Icp2dTarget::Icp2dTarget(std::vector<Eigen::Vector2d> points, const Icp2dSetting
   }
 }
 
-Icp2dTarget::Icp2dTarget(std::vector<Eigen::Vector2d> points, std::vector<Eigen::Vector2d> normals)
+Icp2dTarget::Icp2dTarget(std::vector<Eigen::Vector2d> points, std::vector<Eigen::Vector2d> normals, double grid_cell)
     : points_(std::move(points)), normals_(std::move(normals)) {
   if (normals_.size() != points_.size())
     throw InvalidArgument("Icp2dTarget: " + std::to_string(normals_.size()) + " normals for " + std::to_string(points_.size()) +
                           " points");
-  std::vector<Eigen::Vector2f> pf(points_.size());
-  for (std::size_t i = 0; i < points_.size(); ++i) pf[i] = points_[i].cast<float>();
-  tree_ = std::make_unique<KdTreeT<2>>(std::move(pf));
-}
-
-Icp2dTarget::~Icp2dTarget() = default;
-Icp2dTarget::Icp2dTarget(Icp2dTarget&&) noexcept = default;
-Icp2dTarget& Icp2dTarget::operator=(Icp2dTarget&&) noexcept = default;
-
-long Icp2dTarget::nearest(const Eigen::Vector2d& q, double& squared_distance) const {
-  Neighbor nb{};
-  if (!tree_->nearest(q.cast<float>(), nb)) return -1;
-  // Exact distance in double (the tree works in float).
-  squared_distance = (points_[nb.index] - q).squaredNorm();
-  return long(nb.index);
+  grid_ = NearestGrid2d(points_, grid_cell);
 }
 
 Icp2dResult icp_2d(const std::vector<Eigen::Vector2d>& source, const std::vector<Eigen::Vector2d>& target, const SE2& initial,
@@ -136,19 +150,26 @@ Icp2dResult icp_2d(const std::vector<Eigen::Vector2d>& source, const Icp2dTarget
   const auto& tn = target.normals();
   std::vector<Match> matches;
   matches.reserve(source.size());
-  std::vector<double> residuals;
+  std::vector<long> previous(source.size(), -1);
   double gate = settings.max_correspondence_distance;
   SE2 T = initial;
+  // Coarse to fine: every stride-th source point (about coarse_points of them) until converged, then all points.
+  std::size_t stride = settings.coarse_points > 0 ? source.size() / settings.coarse_points : 1;
+  if (stride < 2 || settings.coarse_points < 4 * settings.min_correspondences) stride = 1;
+  int fine_start = 0;  // iteration at which the current phase began
   for (int it = 0; it < settings.max_iterations; ++it) {
     res.iterations = it + 1;
-    // 1. Correspondences within the gate.
+    // 1. Correspondences within the gate (rotation computed once per iteration).
     matches.clear();
-    const double gate2 = gate * gate;
-    for (const auto& s : source) {
-      const Eigen::Vector2d p = T * s;
+    const Eigen::Matrix2d R = T.rotation();
+    const Eigen::Vector2d t(T.x, T.y);
+    for (std::size_t i = 0; i < source.size(); i += stride) {
+      const Eigen::Vector2d p = R * source[i] + t;
       double d2 = 0.0;
-      const long j = target.nearest(p, d2);
-      if (j < 0 || d2 > gate2) continue;
+      // Seeded with last iteration's match: the point moved little, so the exact search ends early.
+      const long j = target.nearest(p, d2, gate, previous[i]);
+      previous[i] = j;
+      if (j < 0) continue;
       double r = std::sqrt(d2);
       if (pl && tn[std::size_t(j)].squaredNorm() > 0.0) r = std::abs(tn[std::size_t(j)].dot(p - tp[std::size_t(j)]));
       matches.push_back({p, std::size_t(j), r});
@@ -174,12 +195,7 @@ Icp2dResult icp_2d(const std::vector<Eigen::Vector2d>& source, const Icp2dTarget
     // 3. Update.
     SE2 delta;
     if (!pl) {
-      std::vector<Eigen::Vector2d> a(matches.size()), b(matches.size());
-      for (std::size_t i = 0; i < matches.size(); ++i) {
-        a[i] = matches[i].p;
-        b[i] = tp[matches[i].target];
-      }
-      if (!rigid_transform_2d(a, b, delta)) {
+      if (!rigid_step(matches, tp, delta)) {
         res.failure = "degenerate correspondences";
         res.T_target_source = T;
         return res;
@@ -223,7 +239,15 @@ Icp2dResult icp_2d(const std::vector<Eigen::Vector2d>& source, const Icp2dTarget
     gate = std::max(settings.min_correspondence_distance, gate * settings.gate_shrink);
     const bool small = std::hypot(delta.x, delta.y) < settings.translation_tolerance &&
                        std::abs(delta.theta) < settings.rotation_tolerance;
-    if (small && (gate <= settings.min_correspondence_distance || it >= 2)) {
+    const bool done = small && (gate <= settings.min_correspondence_distance || it - fine_start >= 2);
+    if (done && stride > 1) {
+      // Coarse phase converged: refine with every point, at the smallest gate.
+      stride = 1;
+      fine_start = it + 1;
+      gate = settings.min_correspondence_distance;
+      continue;
+    }
+    if (done) {
       res.converged = true;
       break;
     }
@@ -251,7 +275,7 @@ Icp2dResult icp_2d(const std::vector<Eigen::Vector2d>& source, const Icp2dTarget
     sse += m.residual * m.residual;
   }
   res.rmse = matches.empty() ? 0.0 : std::sqrt(sse / double(matches.size()));
-  res.inlier_fraction = double(matches.size()) / double(source.size());
+  res.inlier_fraction = double(matches.size()) / double((source.size() + stride - 1) / stride);
   const double sigma2 = std::max(res.rmse * res.rmse, 1e-6);
   res.information = H / sigma2;
   if (std::abs(res.information.determinant()) > 1e-12) res.covariance = res.information.inverse();

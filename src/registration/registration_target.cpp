@@ -2,8 +2,10 @@
 // (Segal 2009) and tangent-plane intensity gradients (Park 2017, Eq. (10)).
 #include "rpk/registration/registration_target.hpp"
 
+#include <algorithm>
 #include <cmath>
-#include <span>
+#include <cstdint>
+#include <limits>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -21,33 +23,54 @@ std::vector<Eigen::Matrix3f> gicp_covariances(const PointCloud& cloud, const KdT
   const std::size_t n = cloud.size();
   std::vector<Eigen::Matrix3f> cov(n);
   if (normals_out) normals_out->assign(n, Eigen::Vector3f::Zero());
+  const auto& tp = tree.points();
+  // Per-point PCA from the neighbour set; a function of the point alone, so any visiting order is fine.
+  auto pca = [&](std::size_t i, const Neighbor* nb, std::size_t found) {
+    if (found < 3) {
+      // Too few neighbours for a plane: isotropic covariance (no preferred direction).
+      cov[i] = Eigen::Matrix3f::Identity();
+      if (normals_out) (*normals_out)[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+      return;
+    }
+    // One pass over the neighbours, relative to the query point (small numbers, float is enough):
+    // sum of offsets and of their outer products; the centred scatter is formed in double.
+    const Eigen::Vector3f& p = cloud.positions[i];
+    Eigen::Vector3f s1 = Eigen::Vector3f::Zero();
+    float xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+    for (std::size_t m = 0; m < found; ++m) {
+      const Eigen::Vector3f d = tp[nb[m].index] - p;
+      s1 += d;
+      xx += d.x() * d.x();
+      xy += d.x() * d.y();
+      xz += d.x() * d.z();
+      yy += d.y() * d.y();
+      yz += d.y() * d.z();
+      zz += d.z() * d.z();
+    }
+    const double inv = 1.0 / double(found);
+    const Eigen::Vector3d mean = s1.cast<double>() * inv;
+    Eigen::Matrix3d c;
+    c << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    c = c * inv - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(c);  // closed-form 3x3 eigen-decomposition, ascending eigenvalues
+    const Eigen::Vector3d normal = es.eigenvectors().col(0).normalized();
+    // V diag(epsilon, 1, 1) V^T = I - (1 - epsilon) v0 v0^T for orthonormal V.
+    cov[i] = (Eigen::Matrix3d::Identity() - (1.0 - epsilon) * normal * normal.transpose()).cast<float>();
+    if (normals_out) (*normals_out)[i] = normal.cast<float>();
+  };
+  // Visit the queries in the tree's leaf order when the tree indexes exactly this cloud: neighbouring
+  // queries then walk the same nodes, which keeps the search cache-warm. The answers do not depend on it.
+  std::vector<std::uint32_t> order;
+  if (tree.size() == n && tree.num_indexed() == n && std::equal(tp.begin(), tp.end(), cloud.positions.begin()))
+    order = tree.spatial_order();
   parallel_for(
       n,
       [&](std::size_t b, std::size_t e) {
         std::vector<Neighbor> buffer(static_cast<std::size_t>(k));
-        for (std::size_t i = b; i < e; ++i) {
-          const std::size_t found = tree.knn(cloud.positions[i], std::size_t(k), buffer.data());
-          const std::span<const Neighbor> nb(buffer.data(), found);
-          Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-          for (const auto& m : nb) mean += tree.points()[m.index].cast<double>();
-          mean /= double(std::max<std::size_t>(1, nb.size()));
-          Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
-          for (const auto& m : nb) {
-            const Eigen::Vector3d d = tree.points()[m.index].cast<double>() - mean;
-            c += d * d.transpose();
-          }
-          if (nb.size() < 3) {
-            // Too few neighbours for a plane: isotropic covariance (no preferred direction).
-            cov[i] = Eigen::Matrix3f::Identity();
-            if (normals_out) (*normals_out)[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
-            continue;
-          }
-          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-          es.computeDirect(c);  // closed-form 3x3 eigen-decomposition
-          const Eigen::Matrix3d V = es.eigenvectors();  // ascending eigenvalues
-          const Eigen::Vector3d lambda(epsilon, 1.0, 1.0);
-          cov[i] = (V * lambda.asDiagonal() * V.transpose()).cast<float>();
-          if (normals_out) (*normals_out)[i] = V.col(0).cast<float>();
+        for (std::size_t o = b; o < e; ++o) {
+          const std::size_t i = order.empty() ? o : order[o];
+          pca(i, buffer.data(), tree.knn(cloud.positions[i], std::size_t(k), buffer.data()));
         }
       },
       {num_threads, 256});

@@ -174,31 +174,64 @@ ScanMatchResult match_scans(const ScanFeatures& ref, const ScanFeatures& cur, co
       own = std::make_unique<registration::Icp2dTarget>(make_icp_target(ref.points.points, s));
       icp_target = own.get();
     }
-    const double d2max = s.start_check_distance * s.start_check_distance;
-    auto support = [&](const SE2& X) {  // current points (every 2nd) within start_check_distance of the target
-      std::size_t k = 0;
-      for (std::size_t i = 0; i < cur.points.points.size(); i += 2) {
+    // Robust fit cost of the current scan at X: sum over its points of min(r^2, tau^2) / tau^2 (0 = perfect
+    // fit, 1 per unexplained point), r the distance to the nearest target point, or for PL-ICP to that
+    // point's line (its target is not densified, so the nearest point is looked for within the ICP's gate).
+    const double tau2 = s.validation_distance * s.validation_distance;
+    const bool pl = is.metric == registration::Icp2dMetric::point_to_line;
+    const double radius = pl ? std::max(s.validation_distance, is.min_correspondence_distance) : s.validation_distance;
+    const auto& tp = icp_target->points();
+    const auto& tn = icp_target->normals();
+    auto fit_cost = [&](const SE2& X) {
+      double c = 0.0;
+      const Eigen::Matrix2d R = X.rotation();
+      const Eigen::Vector2d t(X.x, X.y);
+      for (const auto& p : cur.points.points) {
+        const Eigen::Vector2d q = R * p + t;
         double d2 = 0.0;
-        if (icp_target->nearest(X * cur.points.points[i], d2) >= 0 && d2 <= d2max) ++k;
+        const long j = icp_target->nearest(q, d2, radius);
+        if (j < 0) {
+          c += 1.0;
+          continue;
+        }
+        if (pl && tn[std::size_t(j)].squaredNorm() > 0.0) {
+          const double r = tn[std::size_t(j)].dot(q - tp[std::size_t(j)]);
+          d2 = r * r;
+        }
+        c += std::min(d2, tau2) / tau2;
       }
-      return k;
+      return c;
     };
     const SE2 diff = guess.inverse() * T;
     const bool two_starts = endpoint_ok && uses_lines(s.method) && s.start_check_distance > 0.0 &&
-                            (std::hypot(diff.x, diff.y) > 0.05 || std::abs(diff.theta) > 0.02);
+                            (std::hypot(diff.x, diff.y) > s.start_check_distance || std::abs(diff.theta) > s.start_check_angle);
     res.icp = registration::icp_2d(cur.points.points, *icp_target, T, is);
     if (two_starts) {
-      // Endpoints can be matched wrongly (occlusion edges move with the robot): also refine the prior and
-      // keep whichever result explains more of the current scan (ties: lower RMSE).
+      // Endpoints can be matched wrongly (occlusion edges move with the robot, repeated doors along a
+      // corridor): also refine the prior, and keep the endpoint-started result only if it explains the
+      // current scan better (lower robust fit cost by validation_margin * points).
       auto from_prior = registration::icp_2d(cur.points.points, *icp_target, guess, is);
-      const std::size_t a = support(res.icp.T_target_source), b = support(from_prior.T_target_source);
-      if (b > a || (b == a && from_prior.rmse < res.icp.rmse)) res.icp = std::move(from_prior);
+      const SE2 gap = res.icp.T_target_source.inverse() * from_prior.T_target_source;
+      res.icp_start_gap = std::hypot(gap.x, gap.y);
+      const double ce = fit_cost(res.icp.T_target_source), cp = fit_cost(from_prior.T_target_source);
+      if (!(ce + s.validation_margin * double(cur.points.points.size()) < cp)) {
+        res.icp = std::move(from_prior);
+        res.icp_from_prior = true;
+      }
     }
     res.icp_run = true;
+    // Validation against the start: an ICP result that explains the current scan clearly worse than the
+    // unrefined prior did (fit cost up by more than max_fit_cost_increase per point) is rejected.
+    res.fit_cost = fit_cost(res.icp.T_target_source) / double(cur.points.points.size());
+    res.prior_fit_cost = fit_cost(guess) / double(cur.points.points.size());
     const bool usable = res.icp.converged || res.icp.inlier_fraction >= 0.3;
     if (!usable) {
       fall_back(FallbackReason::icp_failed, "ICP: " + res.icp.failure + "; kept the " +
                                                 std::string(endpoint_ok && uses_lines(s.method) ? "endpoint" : "prior") + " pose");
+    } else if (res.fit_cost > res.prior_fit_cost + s.max_fit_cost_increase) {
+      T = guess;
+      fall_back(FallbackReason::icp_failed, "ICP result fits worse than the prior (cost " + std::to_string(res.fit_cost) + " > " +
+                                                std::to_string(res.prior_fit_cost) + "); kept the prior");
     } else {
       SE2 Ti = res.icp.T_target_source;
       const double cond = res.icp.translation_conditioning;

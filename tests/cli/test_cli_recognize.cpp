@@ -1,5 +1,6 @@
-// End-to-end tests of `rpk recognize train` and `rpk recognize detect`: a flange mesh at a known pose
-// in a scanned scene, bad model files and bad inputs.
+// End-to-end tests of `rpk recognize train`, `detect` and `eval`: a flange mesh at a known pose in a
+// scanned scene, PPF (--method ppf) on an `rpk sim bin` scene against its ground truth, bad model files,
+// wrong model kinds for the method, and bad inputs.
 #include <fstream>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include "rpk/recognition/vector_pair_detector.hpp"
 #include "rpk/sim/parts.hpp"
 #include "rpk/sim/primitives.hpp"
+#include "rpk/sim/mesh_tools.hpp"
 #include "rpk/sim/raycast_scene.hpp"
 #include "rpk/sim/structured_light_scanner.hpp"
 #include "testing/shared_data.hpp"
@@ -57,6 +59,115 @@ TEST(CliRecognize, TrainDetectFlangeAtKnownPose) {
   const auto model = recognition::read_vector_pair_model(dir / "flange.rpkm");
   EXPECT_LT(recognition::adds_error(model.cloud, Isometry3d(M), T), 0.1 * model.diameter);
   EXPECT_TRUE(std::filesystem::exists(dir / "colored.ply"));
+}
+
+// `rpk recognize eval -o` writes the summary plus per-instance records (visibility, found, error) that
+// bench/recognition/plot_occlusion.py turns into recognition rate against occlusion.
+TEST(CliRecognize, EvalWritesPerInstanceRecords) {
+  const auto dir = test::scratch_dir("cli_recognize_eval");
+  auto e = test::run_rpk({"recognize", "eval", "--scenes", "1", "--types", "flange", "--parts", "2", "-o",
+                          (dir / "eval.json").string(), "--json"});
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  std::ifstream f(dir / "eval.json");
+  const auto j = nlohmann::json::parse(f);
+  ASSERT_EQ(j["instance_records"].size(), 2u) << j.dump();
+  int found = 0;
+  for (const auto& r : j["instance_records"]) {
+    EXPECT_EQ(r["type"], "flange");
+    EXPECT_GT(r["visibility"].get<double>(), 0.0);
+    found += r["found"].get<bool>();
+  }
+  EXPECT_EQ(found, j["found"].get<int>());  // both flanges are well visible in this bin
+  EXPECT_EQ(j["instances"].get<int>(), j["found"].get<int>()) << j.dump();
+  EXPECT_EQ(j["detections"].get<int>(), j["correct_detections"].get<int>()) << j.dump();
+  EXPECT_EQ(nlohmann::json::parse(e.out)["recall"], j["recall"]);
+}
+
+Isometry3d pose_from_json(const nlohmann::json& M) {
+  Eigen::Matrix4d T;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) T(r, c) = M[r][c].get<double>();
+  return Isometry3d(T);
+}
+
+// Smallest ADD / diameter of a detection over the scene's ground-truth parts (L-bracket: not symmetric).
+double best_add(const nlohmann::json& detection, const nlohmann::json& scene, const PointCloud& model_points) {
+  const double diameter = bounding_box(model_points).diagonal();
+  double best = 1e9;
+  for (const auto& part : scene["parts"])
+    best = std::min(best, recognition::add_error(model_points, pose_from_json(detection["T_scene_model"]),
+                                                 pose_from_json(part["T_scene_model"])) / diameter);
+  return best;
+}
+
+// --method ppf trains the PPF model from the bin's model mesh at detect time; the best detection is one of
+// the simulated L-brackets within ADD < 10 % D, with or without hypothesis verification.
+TEST(CliRecognize, PpfDetectFindsSimulatedBinPart) {
+  const auto dir = test::scratch_dir("cli_recognize_ppf");
+  auto b = test::run_rpk({"sim", "bin", "-o", (dir / "bin").string(), "--types", "l_bracket", "--parts", "3", "--seed", "1",
+                          "--quiet", "--force"});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  std::ifstream sf(dir / "bin" / "scene.json");
+  const auto scene = nlohmann::json::parse(sf);
+  const PointCloud model_points = sim::sample_surface(io::read_mesh(dir / "bin" / "models" / "l_bracket.ply"), 1000, 7);
+  for (const char* verification : {"--no-verification", "--verify"}) {
+    const auto out = dir / (std::string("det") + verification + ".json");
+    auto d = test::run_rpk({"recognize", "detect", "--method", "ppf", "--model", (dir / "bin" / "models" / "l_bracket.ply").string(),
+                            (dir / "bin" / "scene.ply").string(), "-o", out.string(), verification, "--json"});
+    ASSERT_EQ(d.exit_code, 0) << d.err;
+    std::ifstream f(out);
+    const auto j = nlohmann::json::parse(f);
+    EXPECT_EQ(j["method"], "ppf");
+    EXPECT_EQ(j["verification"].get<bool>(), std::string(verification) == "--verify");
+    ASSERT_GE(j["detections"].size(), 1u) << j.dump();
+    EXPECT_EQ(j["detections"][0]["model"], "l_bracket");
+    EXPECT_LT(best_add(j["detections"][0], scene, model_points), 0.1) << verification << " " << j["detections"][0].dump();
+    EXPECT_LT(j["train_seconds"].get<double>(), 5.0);
+  }
+}
+
+// A .rpkm with --method ppf and a mesh with --method vp are refused with a message saying what to do;
+// --verify and --no-verification exclude each other; an unknown method is a usage error.
+TEST(CliRecognize, ModelKindMustMatchTheMethod) {
+  const auto dir = test::scratch_dir("cli_recognize_method");
+  io::write_mesh(dir / "flange.ply", sim::make_flange());
+  io::write_point_cloud(dir / "scene.ply", PointCloud({Vector3f(0, 0, 0), Vector3f(0.1f, 0, 0), Vector3f(0, 0.1f, 0)}));
+  {
+    std::ofstream f(dir / "part.rpkm");
+    f << "RPKM";
+  }
+  auto p = test::run_rpk({"recognize", "detect", "--method", "ppf", "--model", (dir / "part.rpkm").string(),
+                          (dir / "scene.ply").string(), "-o", (dir / "det.json").string()});
+  EXPECT_EQ(p.exit_code, 1);
+  EXPECT_NE(p.err.find("part.rpkm"), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find("--method ppf trains from a mesh or cloud"), std::string::npos) << p.err;
+  auto v = test::run_rpk({"recognize", "detect", "--model", (dir / "flange.ply").string(), (dir / "scene.ply").string(), "-o",
+                          (dir / "det.json").string()});
+  EXPECT_EQ(v.exit_code, 1);
+  EXPECT_NE(v.err.find("rpk recognize train"), std::string::npos) << v.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "det.json"));
+  auto both = test::run_rpk({"recognize", "detect", "--method", "ppf", "--verify", "--no-verification", "--model",
+                             (dir / "flange.ply").string(), (dir / "scene.ply").string(), "-o", (dir / "det.json").string()});
+  EXPECT_EQ(both.exit_code, 2);
+  auto unknown = test::run_rpk({"recognize", "eval", "--method", "icp", "--scenes", "1"});
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.err.find("icp"), std::string::npos) << unknown.err;
+}
+
+// eval --method ppf plugs detect_ppf in through the BinDetector callback (models trained once per type).
+TEST(CliRecognize, EvalWithPpf) {
+  auto e = test::run_rpk({"recognize", "eval", "--method", "ppf", "--scenes", "1", "--types", "flange", "--parts", "2", "--json"});
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const auto j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j["method"], "ppf");
+  EXPECT_FALSE(j["verification"].get<bool>());
+  EXPECT_EQ(j["instances"].get<int>(), 2) << j.dump();
+  // One of the two flat-lying flanges is found and nothing wrong is reported (the other one's top face
+  // is taken for bin structure together with its neighbour: see docs/recognition.md, PPF baseline).
+  EXPECT_GE(j["found"].get<int>(), 1) << j.dump();
+  EXPECT_GE(j["detections"].get<int>(), 1) << j.dump();
+  EXPECT_EQ(j["correct_detections"].get<int>(), j["detections"].get<int>()) << j.dump();
+  EXPECT_GT(j["train_seconds"].get<double>(), 0.0);
 }
 
 TEST(CliRecognize, BadInputsGiveClearErrors) {

@@ -2,6 +2,7 @@
 // posed), statistical and radius outlier removal finding planted outliers, bad settings, NaN and empty input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -129,6 +130,34 @@ TEST(VoxelDownsample, DeterministicAcrossThreadCountsAndHandlesEdgeCases) {
   EXPECT_THROW(voxel_downsample(c, {.voxel_size = 0.0f}), InvalidArgument);
   EXPECT_THROW(voxel_downsample(c, {.voxel_size = -0.1f}), InvalidArgument);
   EXPECT_THROW(voxel_downsample(c, {.voxel_size = 1e-7f}), InvalidArgument);  // 2 m / 1e-7 m > 2^21 voxels
+}
+
+// Both ways of grouping points into voxels (a direct table for buckets with a small key range, hashing
+// for sparse clouds with wide keys), with and without attributes, against the brute-force grouping.
+TEST(VoxelDownsample, DenseAndSparseKeyRangesMatchBruteForce) {
+  for (const float voxel : {0.1f, 2e-5f}) {  // 20 voxels per axis (direct table) / 1e5 per axis (hashing)
+    PointCloud c = attributed_cloud(6000, 8);
+    for (std::size_t i = 0; i < 2000; ++i) c.positions[i + 3000] = c.positions[i] + Eigen::Vector3f::Constant(voxel * 0.01f);
+    const auto want = brute_force_voxels(c, voxel);
+    const PointCloud bare(c.positions);
+    for (const PointCloud* input : std::array<const PointCloud*, 2>{&c, &bare}) {
+      const auto got = voxel_downsample(*input, {.voxel_size = voxel, .num_threads = 2});
+      ASSERT_EQ(got.cloud.size(), want.size()) << voxel;
+      EXPECT_EQ(got.cloud.has_normals(), input == &c);
+      std::size_t r = 0;
+      for (const auto& [key, idx] : want) {
+        Eigen::Vector3d pos = Eigen::Vector3d::Zero();
+        for (std::size_t i : idx) pos += c.positions[i].cast<double>();
+        pos /= double(idx.size());
+        ASSERT_LT((got.cloud.positions[r].cast<double>() - pos).norm(), 1e-6) << voxel << " voxel " << r;
+        ++r;
+      }
+      const auto nearest = voxel_downsample(*input, {.voxel_size = voxel, .mode = VoxelDownsampleMode::nearest_to_centroid});
+      ASSERT_EQ(nearest.kept_indices.size(), want.size());
+      r = 0;
+      for (const auto& [key, idx] : want) EXPECT_NE(std::find(idx.begin(), idx.end(), nearest.kept_indices[r++]), idx.end());
+    }
+  }
 }
 
 TEST(Subsample, RandomIsSeededWithoutReplacementAndSkipsNaN) {

@@ -74,6 +74,11 @@ TEST(Normals, PlaneHasZeroCurvatureAndFacesTheViewpoint) {
   }
   orient_normals_toward(c, Eigen::Vector3f(0.0f, 0.0f, -3.0f));
   for (const auto& n : c.normals) ASSERT_LT(n.z(), -0.99999f);
+  PointCloud one_thread = c;
+  orient_normals_toward(one_thread, Eigen::Vector3f(0.0f, 0.0f, 3.0f), 1);
+  orient_normals_toward(c, Eigen::Vector3f(0.0f, 0.0f, 3.0f), 2);
+  EXPECT_EQ(one_thread.normals, c.normals);
+  for (const auto& n : c.normals) ASSERT_GT(n.z(), 0.99999f);
 }
 
 TEST(Normals, BoxFacesAwayFromEdges) {

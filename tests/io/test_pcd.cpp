@@ -56,6 +56,13 @@ TEST(Pcd, RoundTripEveryEncodingKeepsEveryAttribute) {
     EXPECT_EQ(io::read_pcd_header(path).encoding, enc);
   }
   EXPECT_THROW(io::write_point_cloud(dir / "be.pcd", cloud, test::with_encoding(io::Encoding::binary_big_endian)), InvalidArgument);
+  // A payload above 4 MB expands into a mapped (huge-page) scratch buffer instead of a heap one.
+  Rng rng(9);
+  std::vector<Vector3f> big(400000);
+  for (auto& p : big) p = Vector3f(float(rng.uniform(-5, 5)), float(rng.uniform(-5, 5)), float(int(rng.uniform(0, 4))));
+  const PointCloud large(big);
+  io::write_point_cloud(dir / "large.pcd", large, test::with_encoding(io::Encoding::binary_compressed));
+  EXPECT_EQ(io::read_point_cloud(dir / "large.pcd").positions, large.positions);
 }
 
 TEST(Pcd, OrganizedCloudKeepsGridAndNaN) {
@@ -79,7 +86,7 @@ TEST(Pcd, OrganizedCloudKeepsGridAndNaN) {
 
 TEST(Pcd, HeaderVariantsPackedColoursAndSkippedFields) {
   const auto dir = test::scratch_dir("pcd_variants");
-  // v0.6 header (no VIEWPOINT), COUNT 3 field skipped, padding field, unknown field, packed float rgb.
+  // v0.6 header (no VIEWPOINT), COUNT 3 field (read as hist_0..hist_2), padding field, unknown field, packed float rgb.
   float packed;
   const std::uint32_t rgb = 0x00FF8000u;
   std::memcpy(&packed, &rgb, 4);
@@ -95,7 +102,10 @@ TEST(Pcd, HeaderVariantsPackedColoursAndSkippedFields) {
   for (int i = 0; i < 2; ++i) EXPECT_EQ(a.colors[std::size_t(i)], Vector3f(1.0f, 128.0f / 255.0f, 0.0f));
   EXPECT_EQ(a.scalar_field("quality")[0], 65535.0f);
   EXPECT_FALSE(a.has_scalar_field("hist"));
-  EXPECT_EQ(a.scalar_fields.size(), 1u);
+  ASSERT_TRUE(a.has_scalar_field("hist_0") && a.has_scalar_field("hist_1") && a.has_scalar_field("hist_2"));
+  EXPECT_EQ(a.scalar_field("hist_1")[0], 9.0f);
+  EXPECT_EQ(a.scalar_field("hist_2")[1], 1.0f);
+  EXPECT_EQ(a.scalar_fields.size(), 4u);
   EXPECT_EQ(a.width, 0);  // HEIGHT 1: unorganized
   const auto h = io::read_pcd_header(dir / "a.pcd");
   EXPECT_EQ(h.fields[4].count, 3);
@@ -117,6 +127,54 @@ TEST(Pcd, HeaderVariantsPackedColoursAndSkippedFields) {
   EXPECT_EQ(c.labels[0], -5);
   EXPECT_EQ(c.scalar_field("w")[0], -2.5f);
   EXPECT_EQ(io::read_pcd_header(dir / "b.pcd").viewpoint[1], 2.0);
+}
+
+// A COUNT > 1 field in the two binary layouts: point-major (binary) and field-major (binary_compressed).
+TEST(Pcd, MultiCountFieldsBecomeNumberedScalarFields) {
+  const auto dir = test::scratch_dir("pcd_multi_count");
+  const std::size_t n = 3;
+  const std::string header = "VERSION 0.7\nFIELDS x y z hist w\nSIZE 4 4 4 2 4\nTYPE F F F U F\nCOUNT 1 1 1 3 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\n";
+  auto hist_value = [](std::size_t i, std::size_t j) { return std::uint16_t(100 * i + j); };
+  std::string point_major, field_major;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float xyz[3] = {float(i), float(i) + 0.5f, -float(i)}, w = float(i) * 2.0f;
+    point_major.append(reinterpret_cast<const char*>(xyz), 12);
+    for (std::size_t j = 0; j < 3; ++j) {
+      const std::uint16_t hv = hist_value(i, j);
+      point_major.append(reinterpret_cast<const char*>(&hv), 2);
+    }
+    point_major.append(reinterpret_cast<const char*>(&w), 4);
+  }
+  for (int axis = 0; axis < 3; ++axis)
+    for (std::size_t i = 0; i < n; ++i) {
+      const float c = axis == 0 ? float(i) : axis == 1 ? float(i) + 0.5f : -float(i);
+      field_major.append(reinterpret_cast<const char*>(&c), 4);
+    }
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < 3; ++j) {
+      const std::uint16_t hv = hist_value(i, j);
+      field_major.append(reinterpret_cast<const char*>(&hv), 2);
+    }
+  for (std::size_t i = 0; i < n; ++i) {
+    const float w = float(i) * 2.0f;
+    field_major.append(reinterpret_cast<const char*>(&w), 4);
+  }
+  write_bytes(dir / "binary.pcd", header + "DATA binary\n" + point_major);
+  const auto packed = io::internal::lzf_compress(reinterpret_cast<const std::uint8_t*>(field_major.data()), field_major.size());
+  std::string compressed = header + "DATA binary_compressed\n";
+  const std::uint32_t sizes[2] = {std::uint32_t(packed.size()), std::uint32_t(field_major.size())};
+  compressed.append(reinterpret_cast<const char*>(sizes), 8).append(reinterpret_cast<const char*>(packed.data()), packed.size());
+  write_bytes(dir / "compressed.pcd", compressed);
+  for (const char* name : {"binary.pcd", "compressed.pcd"}) {
+    const PointCloud c = io::read_point_cloud(dir / name);
+    ASSERT_EQ(c.size(), n) << name;
+    EXPECT_EQ(c.scalar_fields.size(), 4u) << name;
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_EQ(c.positions[i], Vector3f(float(i), float(i) + 0.5f, -float(i))) << name;
+      for (std::size_t j = 0; j < 3; ++j) EXPECT_EQ(c.scalar_field("hist_" + std::to_string(j))[i], float(hist_value(i, j))) << name;
+      EXPECT_EQ(c.scalar_field("w")[i], float(i) * 2.0f) << name;
+    }
+  }
 }
 
 TEST(Pcd, BadFilesGiveErrorsNamingFileAndPlace) {

@@ -1,9 +1,11 @@
 // Ground-truth tests of vector-pair detection: a part at a known pose in a scanned scene, a small
 // simulated bin, and bad inputs (no object, mismatched units).
 #include <gtest/gtest.h>
+#include "recognition/recognition_scenes.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/recognition/bin_evaluation.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
+#include "rpk/sim/bin_scene.hpp"
 #include "rpk/sim/parts.hpp"
 #include "rpk/sim/primitives.hpp"
 #include "rpk/sim/raycast_scene.hpp"
@@ -12,29 +14,8 @@
 namespace rpk::recognition {
 namespace {
 
-const Eigen::Vector3d kSensor(0.0, 0.0, 0.45);
-
-// Scanner straight down from kSensor; floor at z = 0, the part posed by T (if given).
-PointCloud scan_scene(const TriangleMesh* part, const Isometry3d& T) {
-  sim::RaycastScene rc;
-  Isometry3d floor = Isometry3d::Identity();
-  floor.translation() = Eigen::Vector3d(0, 0, -0.005);
-  sim::SceneObject fo;
-  fo.T_scene_model = floor;
-  rc.add(sim::make_box({0.3, 0.3, 0.01}), fo);
-  if (part) {
-    sim::SceneObject po;
-    po.instance_id = 1;
-    po.T_scene_model = T;
-    rc.add(*part, po);
-  }
-  Isometry3d T_scene_camera = Isometry3d::Identity();
-  T_scene_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
-  T_scene_camera.translation() = kSensor;
-  sim::StructuredLightSettings ss;
-  ss.camera = PinholeCamera{.width = 320, .height = 240, .fx = 300.0, .fy = 300.0, .cx = 159.5, .cy = 119.5};
-  return sim::scan_structured_light(rc, T_scene_camera, ss).cloud;
-}
+using test_scenes::kSensor;
+using test_scenes::scan_scene;
 
 VectorPairTrainSettings fast_train() {
   VectorPairTrainSettings s;
@@ -90,23 +71,63 @@ TEST(VectorPairDetection, MismatchedUnitsAreReported) {
   EXPECT_THROW(detect_vector_pairs(scene, {}, detect_settings()), InvalidArgument);
 }
 
-// A small simulated bin with ground truth. The goal (most visible instances found) is NOT met yet
-// (recall ~1/3 here, see docs/recognition.md); this checks that correct instances are found and that
-// detections are mostly correct, with reduced settings to keep the suite fast.
-TEST(VectorPairDetection, SmallBinFindsVisibleInstancesPrecisely) {
+// A small simulated bin with ground truth (seed 1: three visible flanges and a mostly hidden hex nut):
+// every instance with visibility > 50 % of what one view can show is found and no detection is wrong.
+TEST(VectorPairDetection, SmallBinFindsAllVisibleInstancesWithoutFalsePositives) {
   BinEvaluationSettings s;
   s.scenes = 1;
-  s.part_types = {"l_bracket", "flange"};
-  s.part_count = 3;
-  s.first_seed = 3;
+  s.part_types = {"flange", "l_bracket", "hex_nut"};
+  s.first_seed = 1;
   s.train = fast_train();
-  s.detect.max_reference_points = 300;
-  s.detect.candidates_per_shell = 20;
-  s.detect.max_hypotheses = 12;
   const auto r = evaluate_on_bins(s);
-  ASSERT_GT(r.instances, 0);
-  EXPECT_GE(r.found, 1) << r.per_scene.front();
-  EXPECT_GE(r.precision(), 0.5) << r.per_scene.front();
+  ASSERT_EQ(r.instances, 3) << r.per_scene.front();
+  EXPECT_EQ(r.found, r.instances) << r.per_scene.front();
+  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+  EXPECT_EQ(r.instance_records.size(), 5u);
+  for (const auto& ir : r.instance_records)
+    if (ir.found) {
+      EXPECT_LT(ir.error, 0.1);
+    }
+}
+
+// The evaluation takes any detector: one that reports every instance at its true pose scores 1 / 1,
+// one that reports nothing scores recall 0.
+TEST(BinEvaluation, PluggableDetectorIsScoredAgainstGroundTruth) {
+  BinEvaluationSettings s;
+  s.scenes = 1;
+  s.part_types = {"flange", "hex_nut"};
+  s.part_count = 3;
+  s.first_seed = 2;
+  s.detector = [](const PointCloud&, const Vector3f&, const std::vector<sim::PartModel>&) { return DetectResult{}; };
+  const auto none = evaluate_on_bins(s);
+  EXPECT_EQ(none.found, 0);
+  EXPECT_EQ(none.detections, 0);
+  ASSERT_EQ(none.instance_records.size(), 3u);
+  // Oracle: the same bin simulated here gives the true poses (simulation is deterministic); plus one
+  // detection 5 cm off, which must count as wrong.
+  sim::BinSettings bs = sim::bin_preset("small");
+  bs.part_types = s.part_types;
+  bs.part_count = 3;
+  bs.seed = 2;
+  const auto truth = sim::simulate_bin(bs).parts;
+  s.detector = [&](const PointCloud&, const Vector3f&, const std::vector<sim::PartModel>&) {
+    DetectResult r;
+    for (const auto& p : truth) {
+      Detection d;
+      d.model = p.type;
+      d.T_scene_model = p.T_scene_model;
+      r.detections.push_back(d);
+    }
+    Detection wrong = r.detections.front();
+    wrong.T_scene_model.translation() += Eigen::Vector3d(0.05, 0.0, 0.0);
+    r.detections.push_back(wrong);
+    return r;
+  };
+  const auto oracle = evaluate_on_bins(s);
+  EXPECT_EQ(oracle.found, oracle.instances);
+  EXPECT_EQ(oracle.detections, 4);
+  EXPECT_EQ(oracle.correct_detections, 3);
+  for (const auto& ir : oracle.instance_records) EXPECT_LT(ir.error, 1e-6);
 }
 
 TEST(PoseError, AddAndAddS) {

@@ -1,7 +1,9 @@
 // Tests of vector-pair descriptors, model training and the .rpkm model file.
 #include <fstream>
 #include <gtest/gtest.h>
+#include "recognition/internal/pose_clustering.hpp"
 #include "rpk/core/error.hpp"
+#include "rpk/core/random.hpp"
 #include "rpk/recognition/vector_pair_model.hpp"
 #include "rpk/sim/parts.hpp"
 #include "rpk/sim/primitives.hpp"
@@ -142,6 +144,51 @@ TEST(VectorPairModelFile, RoundTripAndErrors) {
   EXPECT_THROW(read_vector_pair_model(write("trunc.rpkm", bytes.substr(0, bytes.size() / 2))), ParseError);
   EXPECT_THROW(read_vector_pair_model(write("magic.rpkm", "PLY not a model")), ParseError);
   EXPECT_THROW(read_vector_pair_model(dir / "missing.rpkm"), IoError);
+}
+
+// Pose clustering: noisy votes around three known poses (200, 120, 60 votes) in 400 uniform outliers.
+// The top three clusters are the true poses in weight order, within the noise; repeatable; bad settings throw.
+TEST(PoseClustering, RecoversKnownPosesByWeight) {
+  Rng rng(5);
+  const std::array<Isometry3d, 3> truth{
+      Isometry3d(Eigen::Translation3d(0.1, 0.0, 0.02) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())),
+      Isometry3d(Eigen::Translation3d(-0.1, 0.05, 0.03) * Eigen::AngleAxisd(2.0, Eigen::Vector3d(1, 1, 0).normalized())),
+      Isometry3d(Eigen::Translation3d(0.0, -0.08, 0.01) * Eigen::AngleAxisd(-1.0, Eigen::Vector3d::UnitX()))};
+  const std::array<int, 3> counts{200, 120, 60};
+  std::vector<internal::PoseVote> votes;
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < counts[std::size_t(k)]; ++i) {
+      const Eigen::Vector3d dphi(rng.normal(0, 0.05), rng.normal(0, 0.05), rng.normal(0, 0.05));
+      Isometry3d T = truth[std::size_t(k)];
+      T.linear() = T.linear() * so3_exp(dphi);
+      T.translation() += Eigen::Vector3d(rng.normal(0, 0.002), rng.normal(0, 0.002), rng.normal(0, 0.002));
+      votes.push_back({T, 1.0f});
+    }
+  for (int i = 0; i < 400; ++i) {
+    const Eigen::Vector3d phi(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3));
+    Isometry3d T = Isometry3d::Identity();
+    T.linear() = so3_exp(phi);
+    T.translation() = Eigen::Vector3d(rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), rng.uniform(0, 0.1));
+    votes.push_back({T, 1.0f});
+  }
+  internal::PoseClusteringSettings s;
+  s.translation_cell = 0.01;
+  s.rotation_radius = 0.35;
+  const auto c = internal::cluster_poses(votes, s);
+  ASSERT_GE(c.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    const auto& T = c[std::size_t(k)].T_scene_model;
+    EXPECT_LT((T.translation() - truth[std::size_t(k)].translation()).norm(), 0.002) << k;
+    EXPECT_LT(Eigen::AngleAxisd(T.linear().transpose() * truth[std::size_t(k)].linear()).angle(), 0.03) << k;
+    EXPECT_GE(c[std::size_t(k)].votes, counts[std::size_t(k)] * 8 / 10) << k;
+  }
+  for (std::size_t k = 1; k < c.size(); ++k) EXPECT_GE(c[k - 1].weight, c[k].weight);
+  const auto again = internal::cluster_poses(votes, s);
+  ASSERT_EQ(again.size(), c.size());
+  EXPECT_TRUE(again[0].T_scene_model.isApprox(c[0].T_scene_model));
+  EXPECT_TRUE(internal::cluster_poses({}, s).empty());
+  s.translation_cell = 0.0;
+  EXPECT_THROW(internal::cluster_poses(votes, s), InvalidArgument);
 }
 
 }  // namespace

@@ -46,6 +46,12 @@ TEST_P(EveryMatchingMethod, RecoversKnownRelativePoseFromIdentityGuess) {
   const double tol_t = icp_refined ? 0.01 : 0.1, tol_r = icp_refined ? 0.2 : 1.5;  // endpoints move with occlusions
   EXPECT_LT(std::hypot(e.x, e.y), tol_t) << to_string(GetParam());
   EXPECT_LT(std::abs(e.theta) / kDeg, tol_r) << to_string(GetParam());
+  if (icp_refined) {
+    // Validation costs: the result explains the scan (5 mm noise << 3 cm cap; ~15 % of the points see walls
+    // occluded from the reference pose); the identity prior, 0.27 m and 6 deg off, leaves most unexplained.
+    EXPECT_LT(r.fit_cost, 0.25) << to_string(GetParam());
+    EXPECT_GT(r.prior_fit_cost, 0.6) << to_string(GetParam());
+  }
   if (GetParam() != ScanMatchMethod::icp) {
     EXPECT_GE(r.endpoint_inliers, 4u);
   }

@@ -122,6 +122,45 @@ TEST(KdTree, TiesAreBrokenByIndex) {
   }
 }
 
+// Integer grid with duplicates: distances are exact small integers, so many neighbours sit exactly on the
+// radius and at equal distances. Pruning must keep every point at distance <= radius (inclusive) and the
+// smaller indices on ties, for queries inside, on split planes and outside the bounding box.
+TEST(KdTree, ExactBoundariesAndTiesOnAGrid3D) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int rep = 0; rep < 2; ++rep)
+    for (int x = 0; x < 9; ++x)
+      for (int y = 0; y < 7; ++y)
+        for (int z = 0; z < 5; ++z) pts.emplace_back(float(x), float(y), float(z));
+  const std::vector<Eigen::Vector3f> queries = {{4, 3, 2}, {4.5f, 3, 2}, {0, 0, 0}, {-2, 3, 2}, {12, -1, 7}, {3.5f, 2.5f, 1.5f}};
+  for (const int leaf : {1, 5, 16}) {
+    const KdTree tree(pts, {.leaf_size = leaf});
+    for (const auto& q : queries) {
+      for (const float r : {0.0f, 1.0f, 2.0f, 3.0f, 5.0f}) {
+        const auto got = tree.radius(q, r);
+        const auto want = brute_force<3>(pts, q, pts.size(), r);
+        ASSERT_EQ(got.size(), want.size()) << "leaf " << leaf << " r " << r;
+        for (std::size_t i = 0; i < got.size(); ++i) {
+          EXPECT_EQ(got[i].index, want[i].index);
+          EXPECT_EQ(got[i].squared_distance, want[i].squared_distance);
+        }
+        const auto hyb = tree.hybrid(q, r, 11);
+        const auto want_h = brute_force<3>(pts, q, 11, r);
+        ASSERT_EQ(hyb.size(), want_h.size());
+        for (std::size_t i = 0; i < hyb.size(); ++i) EXPECT_EQ(hyb[i].index, want_h[i].index);
+      }
+      for (const std::size_t k : {std::size_t(1), std::size_t(9), std::size_t(27), std::size_t(100)}) {
+        const auto got = tree.knn(q, k);
+        const auto want = brute_force<3>(pts, q, k, -1.0f);
+        ASSERT_EQ(got.size(), want.size());
+        for (std::size_t i = 0; i < got.size(); ++i) {
+          EXPECT_EQ(got[i].index, want[i].index) << "leaf " << leaf << " k " << k << " i " << i;
+          EXPECT_EQ(got[i].squared_distance, want[i].squared_distance);
+        }
+      }
+    }
+  }
+}
+
 template <class Tree, class Points>
 void expect_batch_equals_single(const Tree& tree, const Points& queries) {
   const auto knn = tree.knn_batch(queries, 12);
@@ -141,6 +180,33 @@ void expect_batch_equals_single(const Tree& tree, const Points& queries) {
     check(knn, tree.knn(queries[q], 12));
     check(rad, tree.radius(queries[q], 0.2f));
     check(hyb, tree.hybrid(queries[q], 0.2f, 6));
+  }
+}
+
+// The tree's own build must stay exact on inputs that strain a sliding-midpoint split: many identical
+// points (more than a leaf, no split possible), points on a line, values a float ulp apart, and
+// exponentially spaced coordinates (a deep, one-sided tree).
+TEST(KdTree, DegenerateInputsStayExact) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 200; ++i) pts.emplace_back(1.0f, 2.0f, 3.0f);
+  for (int i = 0; i < 200; ++i) pts.emplace_back(0.01f * float(i), 0.0f, 0.0f);
+  float ulp = 5.0f;
+  for (int i = 0; i < 40; ++i, ulp = std::nextafter(ulp, 10.0f)) pts.emplace_back(ulp, 5.0f, 5.0f);
+  for (int i = 0; i < 120; ++i) pts.emplace_back(std::ldexp(1.0f, -i), std::ldexp(1.0f, -(i % 60)), -1.0f);
+  const std::vector<Eigen::Vector3f> queries = {{1, 2, 3}, {0.5f, 0, 0}, {5, 5, 5}, {0, 0, -1}, {1e-20f, 1e-10f, -1}, {3, 3, 3}};
+  for (const int leaf : {1, 4, 16}) {
+    const KdTree tree(pts, {.leaf_size = leaf});
+    ASSERT_EQ(tree.num_indexed(), pts.size());
+    for (const auto& q : queries)
+      for (const std::size_t k : {std::size_t(1), std::size_t(10), std::size_t(250)}) {
+        const auto got = tree.knn(q, k);
+        const auto want = brute_force<3>(pts, q, k, -1.0f);
+        ASSERT_EQ(got.size(), want.size());
+        for (std::size_t i = 0; i < got.size(); ++i) {
+          EXPECT_EQ(got[i].index, want[i].index) << "leaf " << leaf << " k " << k << " i " << i;
+          EXPECT_EQ(got[i].squared_distance, want[i].squared_distance);
+        }
+      }
   }
 }
 

@@ -1,7 +1,7 @@
 // rpk convert IN OUT: rewrite a point cloud or mesh in another format or encoding (by extension).
 #include <cstdio>
-#include <filesystem>
 
+#include "cli_arguments.hpp"
 #include "command.hpp"
 #include "json_output.hpp"
 #include "rpk/core/error.hpp"
@@ -16,15 +16,8 @@ struct ConvertOptions {
   std::string encoding = "binary";
 };
 
-bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
-  std::error_code ec;
-  if (std::filesystem::exists(b, ec) && std::filesystem::equivalent(a, b, ec)) return true;
-  return std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
-}
-
 void run_convert(const ConvertOptions& opt, const CommonOptions& common) {
-  if (same_file(opt.input, opt.output))
-    throw InvalidArgument("output '" + opt.output + "' is the input file; rpk convert never overwrites its input");
+  refuse_to_overwrite_input(opt.input, opt.output, "convert");
   const io::Encoding encoding = io::encoding_from_name(opt.encoding);
   const io::FileFormatInfo in = io::describe_file(opt.input);
   const bool out_is_mesh_format = io::is_mesh_extension(opt.output) && !io::is_point_cloud_extension(opt.output);

@@ -1,9 +1,9 @@
 // rpk downsample IN -o OUT: voxel-grid, random or uniform subsampling of a point cloud
 // (flags -> VoxelDownsampleSettings / RandomSubsampleSettings / UniformSubsampleSettings -> one call).
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 
+#include "cli_arguments.hpp"
 #include "command.hpp"
 #include "json_output.hpp"
 #include "rpk/core/error.hpp"
@@ -28,9 +28,7 @@ struct DownsampleOptions {
 void run_downsample(const DownsampleOptions& opt, const CommonOptions& common) {
   const int methods = (opt.voxel > 0.0f) + (opt.random > 0) + (opt.fraction > 0.0) + (opt.every > 0);
   if (methods != 1) throw CLI::ValidationError("downsample", "give exactly one of --voxel, --random, --fraction, --every");
-  std::error_code ec;
-  if (std::filesystem::exists(opt.output, ec) && std::filesystem::equivalent(opt.input, opt.output, ec))
-    throw InvalidArgument("output '" + opt.output + "' is the input file; rpk downsample never overwrites its input");
+  refuse_to_overwrite_input(opt.input, opt.output, "downsample");
   const Timer timer;
   const PointCloud cloud = io::read_point_cloud(opt.input);
   PointCloud out;

@@ -2,10 +2,9 @@
 // (flags -> NormalSettings -> estimate_normals).
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
-#include <sstream>
 
+#include "cli_arguments.hpp"
 #include "command.hpp"
 #include "json_output.hpp"
 #include "rpk/core/error.hpp"
@@ -25,16 +24,6 @@ struct NormalsOptions {
   int consistent_k = 10;
 };
 
-Eigen::Vector3f parse_viewpoint(const std::string& text) {
-  std::stringstream ss(text);
-  Eigen::Vector3f v;
-  char c1 = 0, c2 = 0;
-  ss >> v.x() >> c1 >> v.y() >> c2 >> v.z();
-  if (!ss || c1 != ',' || c2 != ',' || !(ss >> std::ws).eof() || !v.allFinite())
-    throw CLI::ValidationError("--viewpoint", "expected three numbers x,y,z, got '" + text + "'");
-  return v;
-}
-
 void run_normals(const NormalsOptions& opt, const CommonOptions& common) {
   NormalSettings s;
   s.k = opt.k;
@@ -43,12 +32,10 @@ void run_normals(const NormalsOptions& opt, const CommonOptions& common) {
   s.orientation = opt.orient == "none"        ? NormalOrientation::none
                   : opt.orient == "consistent" ? NormalOrientation::consistent
                                                : NormalOrientation::toward_viewpoint;
-  s.viewpoint = parse_viewpoint(opt.viewpoint);
+  s.viewpoint = parse_xyz(opt.viewpoint, "--viewpoint");
   s.consistent_k = opt.consistent_k;
   s.num_threads = common.threads;
-  std::error_code ec;
-  if (std::filesystem::exists(opt.output, ec) && std::filesystem::equivalent(opt.input, opt.output, ec))
-    throw InvalidArgument("output '" + opt.output + "' is the input file; rpk normals never overwrites its input");
+  refuse_to_overwrite_input(opt.input, opt.output, "normals");
   PointCloud cloud = io::read_point_cloud(opt.input);
   const NormalResult r = estimate_normals(cloud, s);
   io::write_point_cloud(opt.output, cloud);

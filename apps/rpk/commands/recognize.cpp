@@ -1,20 +1,27 @@
-// rpk recognize train|detect|eval: 3D vector-pair recognition for bin picking (thesis seed 003, ch. 2).
+// rpk recognize train|detect|eval: 3D vector-pair recognition for bin picking (thesis seed 003, ch. 2),
+// with the PPF baseline (Drost et al. 2010) selectable by --method ppf.
 // train: mesh -> VectorPairTrainSettings -> train_vector_pair_model -> .rpkm; detect: .rpkm + scene ->
-// detect_vector_pairs -> detections.json (+ coloured PLY); eval: simulated bins -> evaluate_on_bins.
+// detect_vector_pairs -> detections.json (+ coloured PLY), or with --method ppf: mesh / cloud models
+// trained at detect time -> detect_ppf; eval: simulated bins -> evaluate_on_bins (PPF via BinDetector).
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 
+#include "cli_arguments.hpp"
 #include "command.hpp"
 #include "json_output.hpp"
 #include "rpk/core/error.hpp"
+#include "rpk/core/timer.hpp"
 #include "rpk/io/atomic_file.hpp"
 #include "rpk/io/mesh_io.hpp"
 #include "rpk/io/point_cloud_io.hpp"
 #include "rpk/recognition/bin_evaluation.hpp"
+#include "rpk/recognition/ppf_detector.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
 #include "rpk/recognition/vector_pair_model.hpp"
 #include "rpk/search/kd_tree.hpp"
@@ -30,9 +37,17 @@ struct TrainOptions {
   int viewpoints = 80;
 };
 
+// --verify / --no-verification: explicit on / off for either method; neither = the method's default
+// (vector pairs: on, PPF baseline: off, as in the library settings).
+struct VerificationFlags {
+  bool verify = false, no_verification = false;
+  bool resolve(bool method_default) const { return verify ? true : no_verification ? false : method_default; }
+};
+
 struct DetectOptions {
   std::vector<std::string> models;
-  std::string scene, output, apply_ply, sensor;
+  std::string scene, output, apply_ply, sensor, method = "vp";
+  VerificationFlags verification;
 };
 
 struct EvalOptions {
@@ -40,18 +55,21 @@ struct EvalOptions {
   int first_seed = 1;
   int part_count = 0;
   std::vector<std::string> types;
-  std::string preset = "small", output;
+  std::string preset = "small", output, method = "vp";
+  VerificationFlags verification;
 };
 
-Eigen::Vector3f parse_xyz(const std::string& text, const char* flag) {
-  std::stringstream ss(text);
-  Eigen::Vector3f v;
-  char c1 = 0, c2 = 0;
-  ss >> v.x() >> c1 >> v.y() >> c2 >> v.z();
-  if (!ss || c1 != ',' || c2 != ',' || !(ss >> std::ws).eof() || !v.allFinite())
-    throw CLI::ValidationError(flag, "expected three numbers x,y,z, got '" + text + "'");
-  return v;
+bool has_rpkm_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".rpkm";
 }
+
+// Model geometry needed after detection (colouring): points in the model frame and the diameter.
+struct ModelGeometry {
+  PointCloud cloud;
+  double diameter = 0.0;
+};
 
 void run_train(const TrainOptions& o, const CommonOptions& common) {
   recognition::VectorPairTrainSettings s;
@@ -96,22 +114,69 @@ Eigen::Vector3f sensor_for(const DetectOptions& o) {
 }
 
 void run_detect(const DetectOptions& o, const CommonOptions& common) {
-  std::vector<recognition::VectorPairModel> models;
-  for (const auto& p : o.models) models.push_back(recognition::read_vector_pair_model(p));
+  std::vector<ModelGeometry> models;
   const PointCloud scene = io::read_point_cloud(o.scene);
-  recognition::DetectSettings s;
-  s.sensor_position = sensor_for(o);
-  s.parallel.num_threads = common.threads;
-  const auto r = recognition::detect_vector_pairs(scene, models, s);
+  const Eigen::Vector3f sensor = sensor_for(o);
+  recognition::DetectResult r;
+  bool verified = false;
+  double train_seconds = 0.0;
+  if (o.method == "ppf") {
+    std::vector<recognition::PpfModel> ppf;
+    recognition::PpfTrainSettings ts;
+    ts.parallel.num_threads = common.threads;
+    for (const auto& p : o.models) {
+      if (has_rpkm_extension(p))
+        throw InvalidArgument("--model " + p + ": a .rpkm file is a trained vector-pair model; --method ppf trains from a mesh or "
+                              "cloud file (PLY/STL/OBJ/PCD), or use --method vp");
+      const io::FileFormatInfo info = io::describe_file(p);
+      const std::string name = std::filesystem::path(p).stem().string();
+      Timer t;
+      ppf.push_back(info.is_mesh ? recognition::train_ppf_model(io::read_mesh(p), name, ts)
+                                 : recognition::train_ppf_model(io::read_point_cloud(p), name, ts));
+      train_seconds += t.seconds();
+      models.push_back({ppf.back().cloud, ppf.back().diameter});
+    }
+    recognition::PpfDetectSettings s;
+    s.sensor_position = sensor;
+    verified = s.verify_hypotheses = o.verification.resolve(s.verify_hypotheses);
+    s.parallel.num_threads = common.threads;
+    r = recognition::detect_ppf(scene, ppf, s);
+  } else {
+    std::vector<recognition::VectorPairModel> vp;
+    for (const auto& p : o.models) {
+      if (!has_rpkm_extension(p)) {
+        bool is_geometry = false;
+        try {
+          io::describe_file(p);
+          is_geometry = true;
+        } catch (const Error&) {
+        }
+        if (is_geometry)
+          throw InvalidArgument("--model " + p + ": --method vp needs a trained .rpkm model; run `rpk recognize train " + p +
+                                " -o " + std::filesystem::path(p).stem().string() + ".rpkm` first (or use --method ppf)");
+      }
+      vp.push_back(recognition::read_vector_pair_model(p));
+      models.push_back({vp.back().cloud, vp.back().diameter});
+    }
+    recognition::DetectSettings s;
+    s.sensor_position = sensor;
+    verified = s.verify_hypotheses = o.verification.resolve(s.verify_hypotheses);
+    s.parallel.num_threads = common.threads;
+    r = recognition::detect_vector_pairs(scene, vp, s);
+  }
   nlohmann::json dets = nlohmann::json::array();
   for (const auto& d : r.detections)
     dets.push_back({{"model", d.model}, {"T_scene_model", matrix_json(d.T_scene_model.matrix())}, {"score", d.score},
-                    {"support", d.support}, {"votes", d.votes}, {"visibility", d.visibility}, {"icp_rmse", d.icp_rmse}});
+                    {"support", d.support}, {"votes", d.votes}, {"visibility", d.visibility}, {"icp_rmse", d.icp_rmse},
+                    {"explained_pixels", d.explained_pixels}});
   const nlohmann::json out{{"scene", o.scene},
-                           {"sensor_position", {s.sensor_position.x(), s.sensor_position.y(), s.sensor_position.z()}},
+                           {"method", o.method},
+                           {"verification", verified},
+                           {"sensor_position", {sensor.x(), sensor.y(), sensor.z()}},
                            {"detections", dets},
                            {"pick_order", r.pick_order},
                            {"message", r.message},
+                           {"train_seconds", train_seconds},
                            {"seconds", r.seconds}};
   io::write_file_atomically(o.output, [&](std::ostream& os) { os << out.dump(2) << "\n"; });
   if (!o.apply_ply.empty()) {
@@ -157,12 +222,56 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
   s.preset = o.preset;
   s.detect.parallel.num_threads = common.threads;
   s.train.parallel.num_threads = common.threads;
-  const auto r = recognition::evaluate_on_bins(s);
-  const nlohmann::json out{{"scenes", o.scenes}, {"instances", r.instances}, {"found", r.found}, {"recall", r.recall()},
-                           {"detections", r.detections}, {"correct_detections", r.correct_detections},
-                           {"precision", r.precision()}, {"seconds_per_scene_per_model", r.seconds_per_scene_per_model()},
-                           {"train_seconds", r.train_seconds}, {"per_scene", r.per_scene}};
-  if (!o.output.empty()) io::write_file_atomically(o.output, [&](std::ostream& os) { os << out.dump(2) << "\n"; });
+  bool verified = false;
+  // PPF: one model per part type, trained once from the catalogue mesh (cached across scenes).
+  auto ppf_train_seconds = std::make_shared<double>(0.0);
+  if (o.method == "ppf") {
+    recognition::PpfDetectSettings ds;
+    ds.parallel.num_threads = common.threads;
+    verified = ds.verify_hypotheses = o.verification.resolve(ds.verify_hypotheses);
+    recognition::PpfTrainSettings ts;
+    ts.parallel.num_threads = common.threads;
+    auto cache = std::make_shared<std::map<std::string, recognition::PpfModel>>();
+    s.detector = [ds, ts, cache, ppf_train_seconds](const PointCloud& scene, const Eigen::Vector3f& sensor,
+                                                    const std::vector<sim::PartModel>& parts) {
+      std::vector<recognition::PpfModel> models;
+      for (const auto& pm : parts) {
+        if (!cache->count(pm.name)) {
+          Timer t;
+          cache->emplace(pm.name, recognition::train_ppf_model(pm.mesh, pm.name, ts));
+          *ppf_train_seconds += t.seconds();
+        }
+        models.push_back(cache->at(pm.name));
+      }
+      recognition::PpfDetectSettings d = ds;
+      d.sensor_position = sensor;
+      return recognition::detect_ppf(scene, models, d);
+    };
+  } else {
+    verified = s.detect.verify_hypotheses = o.verification.resolve(s.detect.verify_hypotheses);
+  }
+  auto r = recognition::evaluate_on_bins(s);
+  r.train_seconds += *ppf_train_seconds;
+  auto finite_or_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  nlohmann::json instances = nlohmann::json::array(), detections = nlohmann::json::array();
+  for (const auto& ir : r.instance_records)
+    instances.push_back({{"seed", ir.seed}, {"type", ir.type}, {"instance_id", ir.instance_id}, {"visibility", ir.visibility},
+                         {"found", ir.found}, {"error", finite_or_null(ir.error)}});
+  for (const auto& dr : r.detection_records)
+    detections.push_back({{"seed", dr.seed}, {"type", dr.type}, {"score", dr.score}, {"correct", dr.correct},
+                          {"error", finite_or_null(dr.error)}});
+  nlohmann::json out{{"scenes", o.scenes}, {"first_seed", o.first_seed}, {"preset", o.preset}, {"types", o.types},
+                     {"method", o.method}, {"verification", verified}, {"min_visibility", s.min_visibility},
+                     {"add_threshold", s.add_threshold}, {"instances", r.instances}, {"found", r.found},
+                     {"recall", r.recall()}, {"detections", r.detections}, {"correct_detections", r.correct_detections},
+                     {"precision", r.precision()}, {"seconds_per_scene_per_model", r.seconds_per_scene_per_model()},
+                     {"train_seconds", r.train_seconds}, {"per_scene", r.per_scene}};
+  if (!o.output.empty()) {
+    nlohmann::json full = out;
+    full["instance_records"] = instances;
+    full["detection_records"] = detections;
+    io::write_file_atomically(o.output, [&](std::ostream& os) { os << full.dump(2) << "\n"; });
+  }
   if (common.json) print_json(out);
   else if (!common.quiet) {
     for (const auto& l : r.per_scene) std::printf("%s\n", l.c_str());
@@ -171,8 +280,17 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
   }
 }
 
+void add_method_flags(CLI::App& cmd, std::string& method, VerificationFlags& v) {
+  cmd.add_option("--method", method, "Detector: vp (vector pairs, .rpkm models) or ppf (point pair features, trained from meshes)")
+      ->check(CLI::IsMember({"vp", "ppf"}))
+      ->capture_default_str();
+  auto* on = cmd.add_flag("--verify", v.verify, "Run hypothesis verification (default: on for vp, off for ppf)");
+  auto* off = cmd.add_flag("--no-verification", v.no_verification, "Skip hypothesis verification (NMS only)");
+  on->excludes(off);
+}
+
 const RegisterCommand reg("recognize", [](CLI::App& app, CommonOptions& common) {
-  auto* sub = app.add_subcommand("recognize", "Object recognition and 6-DoF pose with 3D vector pairs (train, detect, eval)");
+  auto* sub = app.add_subcommand("recognize", "Object recognition and 6-DoF pose with 3D vector pairs or PPF (train, detect, eval)");
   sub->require_subcommand(1);
   auto to = std::make_shared<TrainOptions>();
   auto* train = sub->add_subcommand("train", "Train a vector-pair model from a mesh. Example: rpk recognize train part.stl -o part.rpkm");
@@ -188,12 +306,13 @@ const RegisterCommand reg("recognize", [](CLI::App& app, CommonOptions& common) 
   train->callback([to, &common] { run_train(*to, common); });
 
   auto dopt = std::make_shared<DetectOptions>();
-  auto* det = sub->add_subcommand("detect", "Detect trained models in a scene. Example: rpk recognize detect --model a.rpkm scene.ply -o det.json");
-  det->add_option("--model", dopt->models, "Trained .rpkm model (repeatable)")->required()->expected(1)->allow_extra_args(false)->check(CLI::ExistingFile);
+  auto* det = sub->add_subcommand("detect", "Detect models in a scene (vp: trained .rpkm; ppf: mesh or cloud). Example: rpk recognize detect --model a.rpkm scene.ply -o det.json");
+  det->add_option("--model", dopt->models, "Model (repeatable): trained .rpkm for vp; mesh or cloud (PLY/STL/OBJ/PCD) for ppf")->required()->expected(1)->allow_extra_args(false)->check(CLI::ExistingFile);
   det->add_option("scene", dopt->scene, "Scene point cloud")->required()->check(CLI::ExistingFile);
   det->add_option("-o,--output", dopt->output, "Detections JSON")->required();
   det->add_option("--apply-ply", dopt->apply_ply, "Write the scene coloured (and labelled) by detection");
   det->add_option("--sensor", dopt->sensor, "Sensor position x,y,z (default: scene.json next to the scene, else 0,0,0)");
+  add_method_flags(*det, dopt->method, dopt->verification);
   add_common_flags(*det, common);
   det->callback([dopt, &common] { run_detect(*dopt, common); });
 
@@ -204,7 +323,8 @@ const RegisterCommand reg("recognize", [](CLI::App& app, CommonOptions& common) 
   ev->add_option("--parts", eo->part_count, "Parts per bin (0 = preset)")->check(CLI::Range(0, 100));
   ev->add_option("--types", eo->types, "Part types, comma-separated (default: whole catalogue)")->delimiter(',')->allow_extra_args(false);
   ev->add_option("--preset", eo->preset, "Bin preset")->capture_default_str();
-  ev->add_option("-o,--output", eo->output, "Write the summary JSON here");
+  ev->add_option("-o,--output", eo->output, "Write the summary JSON (with per-instance and per-detection records) here");
+  add_method_flags(*ev, eo->method, eo->verification);
   add_common_flags(*ev, common);
   ev->callback([eo, &common] { run_eval(*eo, common); });
 });

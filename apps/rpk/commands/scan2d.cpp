@@ -152,6 +152,9 @@ void run_odometry(const Scan2dOptions& o, const CommonOptions& common) {
   bar.finish();
   io::write_tum_trajectory(o.output, to_trajectory(res));
   const auto fb = fallback_counts(res);
+  // Matches whose endpoint pose lost the validation to ICP started from the prior (not a fallback).
+  std::size_t endpoint_rejected = 0;
+  for (const auto& st : res.steps) endpoint_rejected += st.match.icp_from_prior ? 1 : 0;
   if (common.json) {
     nlohmann::json reasons = nlohmann::json::object();
     for (const auto& [k, v] : fb) reasons[k] = v;
@@ -162,6 +165,7 @@ void run_odometry(const Scan2dOptions& o, const CommonOptions& common) {
                 {"keyframes", res.keyframes},
                 {"fallbacks", res.fallbacks},
                 {"fallback_reasons", reasons},
+                {"endpoint_pose_rejected", endpoint_rejected},
                 {"skipped_lines", loaded.skipped_lines},
                 {"median_ms_per_scan", res.median_match_ms},
                 {"mean_ms_per_scan", res.mean_match_ms},
@@ -174,6 +178,8 @@ void run_odometry(const Scan2dOptions& o, const CommonOptions& common) {
   std::printf("fallbacks: %zu", res.fallbacks);
   for (const auto& [k, v] : fb) std::printf("  [%s: %zu]", k.c_str(), v);
   std::printf("\n");
+  if (endpoint_rejected > 0)
+    std::printf("endpoint pose rejected by validation (ICP from the prior fitted better): %zu matches\n", endpoint_rejected);
   if (loaded.skipped_lines > 0)
     std::printf("skipped %zu malformed log lines (first: %s)\n", loaded.skipped_lines, loaded.first_skipped.c_str());
   std::printf("trajectory: %s\n", o.output.c_str());

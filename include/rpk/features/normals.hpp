@@ -44,8 +44,8 @@ NormalResult estimate_normals(PointCloud& cloud, const NormalSettings& settings 
 /// Same, reusing a k-d tree built over cloud.positions (e.g. by registration preprocessing).
 NormalResult estimate_normals(PointCloud& cloud, const KdTree& tree, const NormalSettings& settings = {});
 
-/// Flip normals so that n . (viewpoint - p) >= 0.
-void orient_normals_toward(PointCloud& cloud, const Eigen::Vector3f& viewpoint);
+/// Flip normals so that n . (viewpoint - p) >= 0, on num_threads threads (0 = all).
+void orient_normals_toward(PointCloud& cloud, const Eigen::Vector3f& viewpoint, int num_threads = 0);
 
 /// Make neighbouring normals agree in sign (MST propagation over the k-NN graph, edge weight
 /// 1 - |n_i . n_j|). In each connected component the point with the largest z is oriented to +z first.

@@ -1,8 +1,9 @@
 #pragma once
 // PCD (Point Cloud Data, the PCL file format, v0.7; v0.6 headers accepted): ascii, binary and
 // binary_compressed (LZF, fields stored column by column). Fields x y z, normal_x normal_y normal_z,
-// rgb / rgba (packed 0x00RRGGBB as float or uint32), intensity, label, curvature; other single-count
-// fields become scalar_fields; fields with COUNT > 1 (e.g. fpfh 33) and padding ("_") are skipped.
+// rgb / rgba (packed 0x00RRGGBB as float or uint32), intensity, label, curvature; other fields become
+// scalar_fields, a field NAME with COUNT c > 1 (e.g. fpfh 33) as c scalar fields NAME_0 .. NAME_{c-1};
+// padding fields ("_") are skipped.
 // Organized clouds (HEIGHT > 1) keep width / height. NaN positions are kept (PCL's "no measurement");
 // infinite positions are rejected (see docs/io.md).
 #include <array>

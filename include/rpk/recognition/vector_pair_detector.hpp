@@ -20,22 +20,38 @@ struct DetectSettings {
   int normal_neighbors = 15;
   double min_curvature = 0.0;       ///< S* (Eq. 2.8): surface variation lambda0 / sum at least this ...
   double curvature_fraction = 0.5;  ///< ... and within this top fraction of scene points by curvature
-  int max_reference_points = 1000;  ///< P points used (evenly strided over S*)
-  int candidates_per_shell = 40;   ///< Q1 scene candidates per P
-  int q2_per_q1 = 4;                ///< Q2 candidates (at angle theta) per (P, Q1)
+  int max_reference_points = 300;   ///< P points used (evenly strided over S*)
+  int candidates_per_shell = 20;   ///< Q1 scene candidates per P
+  int q2_per_q1 = 2;                ///< Q2 candidates (at angle theta) per (P, Q1)
+  double max_occurrence = 0.25;     ///< model pairs with Ph(v) / max Ph above this are not matched (Eq. 2.7)
+  bool weight_by_bucket = false;    ///< vote weight 1 / bucket size (else 1 per hash hit)
+  int max_bucket = 64;              ///< model pairs per descriptor key at most (frequent keys thinned evenly)
   double translation_cell = 0.125;  ///< voting cell, fraction of the diameter
+  int voting_cells = 40;            ///< heaviest translation cells (with neighbours) passed to rotation clustering
   double rotation_cluster = 0.35;   ///< [rad] rotation clustering radius
   int max_hypotheses = 25;          ///< clusters verified per model
+  int max_hypotheses_per_location = 3;  ///< clusters kept whose centres lie within location_radius of each other
+  double location_radius = 0.25;    ///< fraction of the diameter
   double inlier_distance = 2.0;     ///< support gate in scene voxels
   double inlier_normal_angle = 0.6; ///< [rad] support normal gate
   int icp_iterations = 30;
+  double icp_start_distance = 0.1;  ///< ICP gate at the first iteration, fraction of the diameter (at least 3 scene voxels) ...
+  double icp_distance_shrink = 0.85;  ///< ... times this per iteration, down to 3 scene voxels
+  bool icp_point_to_plane = true;   ///< else point-to-point (does not slide along flat, L-shaped faces)
   double min_score = 0.35;          ///< supported / facing model points to accept
   int min_support = 25;             ///< supported model points to accept
+  /// Cluster poses with fewer than this x min_support points supported (at twice the gate) are dropped
+  /// before ICP; 0 = refine every cluster (coarse cluster poses, 0.2-0.3 D off, often converge under ICP).
+  double initial_support_fraction = 0.0;
   double nms_distance = 0.4;        ///< [fraction of the smaller diameter] centre distance of duplicates
-  bool remove_dominant_plane = true;  ///< drop the bin floor (RANSAC plane) before matching
+  bool remove_dominant_plane = true;  ///< drop bin structure (floor, walls: large RANSAC planes) before matching
   double plane_distance = 1.0;      ///< plane inlier gate in scene voxels
-  double plane_min_fraction = 0.2;  ///< remove the plane only when it holds this share of the scene
-  std::uint64_t seed = 1;           ///< RANSAC seed
+  double plane_min_fraction = 0.02; ///< planes with fewer inliers (share of the scene) end the search
+  double plane_min_extent = 1.5;    ///< connected planar regions larger than this x the largest diameter are removed
+  int max_planes = 8;               ///< RANSAC planes examined
+  bool verify_hypotheses = true;    ///< choose the consistent, collision-free subset (hypothesis_verification.hpp)
+  double verification_weight = 0.3; ///< w of the verification cost (collision vs scene consistency)
+  std::uint64_t seed = 1;           ///< RANSAC and annealing seed
   double unit_ratio_limit = 100.0;  ///< scene / model size ratio beyond this: InvalidArgument (units)
   ParallelSettings parallel;
 };
@@ -49,6 +65,8 @@ struct Detection {
   int votes = 0;               ///< pair matches in the winning cluster
   double visibility = 0.0;     ///< estimate: fraction of the sensor-facing model points the scene confirms (= score)
   double icp_rmse = 0.0;       ///< [scene unit]
+  Isometry3d T_scene_model_initial = Isometry3d::Identity();  ///< cluster pose before ICP refinement
+  int explained_pixels = 0;    ///< scene range-image pixels explained (hypothesis verification; 0 when off)
 };
 
 struct DetectResult {
@@ -56,9 +74,11 @@ struct DetectResult {
   std::vector<int> pick_order;        ///< indices into detections, most exposed (visibility, height) first
   std::size_t scene_points = 0;       ///< after downsampling
   std::size_t reference_points = 0;   ///< |S*| used
-  std::size_t plane_points_removed = 0;  ///< dominant-plane (floor) points dropped
+  std::size_t plane_points_removed = 0;  ///< bin structure (floor, wall) points dropped
   std::size_t triplets = 0;           ///< scene triplets (P, Q1, Q2) described, over all models
   std::size_t matches = 0;            ///< hash hits over all models
+  std::size_t candidates_verified = 0;  ///< hypotheses given to verification (0 when off)
+  double verification_seconds = 0.0;
   double seconds = 0.0;
   std::string message;                ///< e.g. "no detections: ..."
 };

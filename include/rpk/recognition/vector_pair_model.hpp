@@ -23,7 +23,7 @@ struct VectorPairTrainSettings {
   double l2_fraction = 0.30;    ///< of the model diameter (thesis: 15 mm)
   double theta = 1.5707963267948966;  ///< [rad] angle between PQ1 and PQ2
   double angle_step = 0.3490658504;   ///< [rad] descriptor quantization (20 deg)
-  double shell_tolerance = 0.03;      ///< shell half-width as a fraction of the diameter
+  double shell_tolerance = 0.05;      ///< shell half-width as a fraction of the diameter (0.03 loses sparse scans)
   double theta_tolerance = 0.1;       ///< [rad] accepted |angle(PQ1, PQ2) - theta|
   int surface_samples = 4000;   ///< uniform surface samples of the mesh
   double model_voxel = 0.02;    ///< voxel of the stored model cloud, fraction of the diameter

@@ -4,19 +4,15 @@
 // correspondence gate that shrinks over the iterations, trimming of the worst matches, and a
 // Gauss-Newton information matrix (3x3 over x, y, theta) of the final alignment.
 #include <cstddef>
-#include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "rpk/core/transforms.hpp"
+#include "rpk/registration/nearest_grid_2d.hpp"
 
 namespace rpk {
-
-template <int Dim>
-class KdTreeT;
-
 namespace registration {
 
 enum class Icp2dMetric { point_to_point, point_to_line };
@@ -31,33 +27,43 @@ struct Icp2dSettings {
   double translation_tolerance = 1e-4;       ///< [m] converged when an update moves less than this ...
   double rotation_tolerance = 1e-4;          ///< [rad] ... and rotates less than this
   std::size_t min_correspondences = 8;       ///< fewer matches than this: not converged
+  std::size_t coarse_points = 0;             ///< > 0: iterate on every k-th source point (k = source size / this, when
+                                             ///< k >= 2) until converged, then on all points (coarse to fine; 0 = off)
   int line_neighbors = 5;                    ///< target neighbours used to fit the local line (point-to-line)
   double max_line_fit_rms = 0.05;            ///< [m] a target point whose neighbourhood is not line-like gets no line
   double max_line_neighbor_distance = 0.5;   ///< [m] neighbours farther than this do not take part in a line fit
 };
 
-/// A target point set prepared once (k-d tree and per-point line normals) so that
+/// A target point set prepared once (nearest-neighbour grid and per-point line normals) so that
 /// several sources can be aligned to it (scan-to-scan or scan-to-local-map).
 class Icp2dTarget {
  public:
+  static constexpr double default_grid_cell = 0.2;  ///< [m] cell of the nearest-neighbour grid
+  /// Normals fitted to the settings.line_neighbors nearest target points.
   explicit Icp2dTarget(std::vector<Eigen::Vector2d> points, const Icp2dSettings& settings = {});
   /// With precomputed unit normals (zero = no line there), e.g. from the beam order of a scan.
-  Icp2dTarget(std::vector<Eigen::Vector2d> points, std::vector<Eigen::Vector2d> normals);
-  ~Icp2dTarget();
-  Icp2dTarget(Icp2dTarget&&) noexcept;
-  Icp2dTarget& operator=(Icp2dTarget&&) noexcept;
+  Icp2dTarget(std::vector<Eigen::Vector2d> points, std::vector<Eigen::Vector2d> normals, double grid_cell = default_grid_cell);
 
   std::size_t size() const { return points_.size(); }
   const std::vector<Eigen::Vector2d>& points() const { return points_; }
   /// Unit line normals (zero where no line could be fitted).
   const std::vector<Eigen::Vector2d>& normals() const { return normals_; }
   /// Nearest target point to q: index, or -1 when the target is empty.
-  long nearest(const Eigen::Vector2d& q, double& squared_distance) const;
+  long nearest(const Eigen::Vector2d& q, double& squared_distance) const { return grid_.nearest(q, squared_distance); }
+  /// Nearest target point within max_distance [m] of q: index, or -1 when there is none (cheaper for small radii).
+  long nearest(const Eigen::Vector2d& q, double& squared_distance, double max_distance) const {
+    return grid_.nearest(q, squared_distance, max_distance);
+  }
+  /// Same, seeded with a candidate index (e.g. the previous match of this point); still exact.
+  long nearest(const Eigen::Vector2d& q, double& squared_distance, double max_distance, long seed) const {
+    if (seed < 0 || std::size_t(seed) >= points_.size()) return grid_.nearest(q, squared_distance, max_distance);
+    return grid_.nearest(q, squared_distance, max_distance, seed, (points_[std::size_t(seed)] - q).squaredNorm());
+  }
 
  private:
   std::vector<Eigen::Vector2d> points_;
   std::vector<Eigen::Vector2d> normals_;
-  std::unique_ptr<KdTreeT<2>> tree_;
+  NearestGrid2d grid_;
 };
 
 struct Icp2dResult {

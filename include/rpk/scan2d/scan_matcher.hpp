@@ -1,8 +1,10 @@
 #pragma once
 // Pairwise 2D scan matching with every method variant of seed 004 selectable: wheel odometry only,
 // plain ICP, endpoint matching, directional endpoint matching, and directional endpoints refined by
-// point-to-point ICP (the paper's method) or by point-to-line ICP (Censi 2008). Failures (too few beams,
-// too few segments, featureless corridors) fall back to the prior and say so in the result.
+// point-to-point ICP (the paper's method) or by point-to-line ICP (Censi 2008). The endpoint pose
+// initializes ICP; when it disagrees with the prior, ICP also runs from the prior and a robust fit cost
+// decides, and the result is validated against the prior's fit. Failures (too few beams, too few
+// segments, featureless corridors, rejected ICP) fall back to the prior and say so in the result.
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -33,7 +35,8 @@ struct ScanMatchSettings {
   LineExtractionSettings lines;
   EndpointMatchSettings matching;
   PoseFromMatchesSettings pose;
-  registration::Icp2dSettings icp = {.max_correspondence_distance = 0.8, .min_correspondence_distance = 0.15, .gate_shrink = 0.9};
+  registration::Icp2dSettings icp = {
+      .max_correspondence_distance = 0.8, .min_correspondence_distance = 0.15, .gate_shrink = 0.9, .coarse_points = 100};
   bool icp_point_to_line = false;        ///< method icp: use PL-ICP instead of point-to-point
   double icp_target_spacing = 0.03;      ///< [m] point-to-point ICP targets are densified to this spacing (0 = off)
   std::size_t min_valid_beams = 20;      ///< fewer valid beams: fall back to the prior
@@ -41,9 +44,14 @@ struct ScanMatchSettings {
   double degenerate_conditioning = 0.01; ///< ICP translation conditioning below this = corridor: translation
                                          ///< along the corridor is taken from the prior
   double max_endpoint_correction = 1.0;  ///< [m] endpoint poses farther than this from the prior are rejected
-  double start_check_distance = 0.15;    ///< [m] when the endpoint pose differs from the prior, ICP runs from both
-                                         ///< and keeps the result with more current points within this of the
-                                         ///< target (0 = only from the endpoint pose, as in the paper)
+  double start_check_distance = 0.05;    ///< [m] run ICP from the prior as well when the endpoint pose is farther than
+                                         ///< this much from it (0 = only from the endpoint pose, as in the paper)
+  double start_check_angle = 0.02;       ///< [rad] ... or rotated by more than this
+  double validation_distance = 0.03;     ///< [m] residual cap of the robust fit cost that validates ICP results
+  double validation_margin = 0.0;        ///< the endpoint-started ICP result must lower the fit cost by this fraction
+                                         ///< of the current points to win over the prior-started one
+  double max_fit_cost_increase = 0.05;   ///< an ICP result whose fit cost per point exceeds the prior's by more than
+                                         ///< this is rejected (the prior is kept; reason icp_failed)
 };
 
 /// Per-scan data the matchers need, computed once per scan (points in the robot frame).
@@ -64,6 +72,10 @@ struct ScanMatchResult {
   std::size_t endpoint_matches = 0;
   std::size_t endpoint_inliers = 0;
   bool icp_run = false;
+  bool icp_from_prior = false;         ///< the kept ICP result started from the prior, not the endpoint pose
+  double icp_start_gap = 0.0;          ///< [m] distance between the two ICP results when both starts ran
+  double fit_cost = 0.0;               ///< robust fit cost per current point at the ICP result (0 = perfect, 1 = no fit)
+  double prior_fit_cost = 0.0;         ///< ... at the prior (an ICP result above this is rejected)
   registration::Icp2dResult icp;
   double time_ms = 0.0;                ///< [ms] matching time (features excluded)
 };

@@ -1,6 +1,6 @@
 #pragma once
-// KdTree: exact nearest-neighbour search over a 3D or 2D point set, backed by nanoflann behind a pimpl
-// (DESIGN rule 5: nanoflann is only included from src/search/kd_tree.cpp).
+// KdTree: exact nearest-neighbour search over a 3D or 2D point set (rpk's own sliding-midpoint tree
+// behind a pimpl, src/search/kd_tree.cpp).
 // The tree copies the points it indexes, so it owns its data and outlives the source cloud safely.
 // Non-finite points (NaN / Inf) are kept in points() so indices stay aligned with the input, but they
 // are not indexed and are never returned. Ties in distance are broken by the smaller index, so every

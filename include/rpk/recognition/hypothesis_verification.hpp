@@ -1,0 +1,46 @@
+#pragma once
+// Hypothesis verification for recognition in bins (thesis seed 003, chapter 5): from candidate
+// detections (model, pose) of any detector, choose the subset that best explains the scene. Terms:
+// scene consistency from the rendered depth of each hypothesis against the scene depth seen from the
+// sensor (model surface in front of the measured surface = conflict; on it = explained pixels), and
+// physical collision between chosen hypotheses (outer bounding sphere for a quick reject, inner spheres
+// approximating the solid). The two are balanced by the weight w; the subset is optimized greedily and
+// then by simulated annealing with a fixed seed.
+#include <cstdint>
+#include <vector>
+#include "rpk/core/point_cloud.hpp"
+#include "rpk/recognition/vector_pair_detector.hpp"
+
+namespace rpk::recognition {
+
+struct HypothesisVerificationSettings {
+  Vector3f sensor_position = Vector3f::Zero();  ///< [scene unit] sensor centre of the scene
+  double depth_tolerance = 0.0;   ///< [scene unit] |model depth - scene depth| to explain a pixel; 0 = 2 pixel footprints
+  double pixel_size = 0.0;        ///< [scene unit] range-image pixel at the median scene depth; 0 = from the point spacing
+  double weight = 0.3;            ///< w: collision term weight vs (1 - w) scene consistency (thesis: 0.3)
+  double conflict_weight = 1.0;   ///< cost of one model pixel in front of the scene surface, in explained pixels
+  double min_explained_fraction = 0.2;  ///< a chosen hypothesis must explain this share of its visible pixels alone
+  double collision_tolerance = 0.1;     ///< inner spheres may interpenetrate by this fraction of their radius
+  int inner_spheres = 48;         ///< spheres approximating each model's solid
+  int annealing_iterations = 2000;  ///< simulated-annealing toggles after the greedy start (0 = greedy only)
+  double initial_temperature = 0.05;  ///< as a fraction of the mean visible pixels per hypothesis
+  std::uint64_t seed = 1;
+};
+
+struct HypothesisVerificationResult {
+  std::vector<int> accepted;           ///< indices into the candidates, in candidate order
+  std::vector<int> explained_pixels;   ///< per candidate: scene pixels it explains alone
+  std::vector<int> conflict_pixels;    ///< per candidate: model pixels in front of the scene surface
+  std::vector<int> visible_pixels;     ///< per candidate: model pixels not hidden behind the scene
+  int collisions = 0;                  ///< colliding candidate pairs found
+  double cost = 0.0;                   ///< of the accepted subset (lower is better)
+  double seconds = 0.0;
+};
+
+/// `model_clouds[d.model_index]` holds each candidate's model points with outward normals (model frame).
+/// Throws InvalidArgument on an empty scene, a model index out of range or a model cloud without normals.
+HypothesisVerificationResult verify_hypotheses(const PointCloud& scene, const std::vector<Detection>& candidates,
+                                               const std::vector<PointCloud>& model_clouds,
+                                               const HypothesisVerificationSettings& settings = {});
+
+}  // namespace rpk::recognition

@@ -1,0 +1,307 @@
+// Hypothesis verification (thesis seed 003, chapter 5): scene consistency of each candidate from its
+// rendered depth against the scene depth seen from the sensor, physical collision between candidates
+// from an outer bounding sphere and inner spheres inside the solid, and a subset chosen to minimize
+//   cost(X) = -(1 - w) [ sum_px s(k_px) - lambda sum_{i in X} conflicts_i ] + w sum_{i<j in X, collide} (v_i + v_j) / 2
+// where k_px is how many chosen hypotheses explain scene pixel px and s(0) = 0, s(k) = 2 - k (a pixel
+// explained once counts +1, each further explanation -1), v_i the visible pixels of hypothesis i.
+// Greedy start, then simulated annealing over single toggles with a fixed seed; the best subset is kept.
+#include "rpk/recognition/hypothesis_verification.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+#include "rpk/core/error.hpp"
+#include "rpk/core/random.hpp"
+#include "rpk/core/timer.hpp"
+#include "rpk/search/kd_tree.hpp"
+
+namespace rpk::recognition {
+namespace {
+
+// Range image of the scene from the sensor: a virtual pinhole looking at the scene centroid.
+struct RangeImage {
+  Eigen::Matrix3f R_sensor_scene;  // rows: sensor axes in scene coordinates
+  Vector3f origin;
+  float f = 1.0f, cx = 0.0f, cy = 0.0f;
+  int width = 0, height = 0;
+  std::vector<float> depth;  // +inf where no scene point
+
+  bool project(const Vector3f& p, int& pixel, float& z) const {
+    const Vector3f q = R_sensor_scene * (p - origin);
+    if (!(q.z() > 0.0f)) return false;
+    const int u = int(std::floor(f * q.x() / q.z() + cx)), v = int(std::floor(f * q.y() / q.z() + cy));
+    if (u < 0 || v < 0 || u >= width || v >= height) return false;
+    pixel = v * width + u;
+    z = q.z();
+    return true;
+  }
+};
+
+RangeImage make_range_image(const PointCloud& scene, const Vector3f& sensor, double pixel_size, double& spacing_out) {
+  RangeImage img;
+  img.origin = sensor;
+  Vector3f c = Vector3f::Zero();
+  for (const auto& p : scene.positions) c += p;
+  c /= float(scene.size());
+  Vector3f z = c - sensor;
+  if (z.norm() < 1e-12f) z = -Vector3f::UnitZ();
+  z.normalize();
+  Vector3f x = std::abs(z.x()) < 0.9f ? Vector3f::UnitX() : Vector3f::UnitY();
+  x = (x - z * z.dot(x)).normalized();
+  const Vector3f y = z.cross(x);
+  img.R_sensor_scene.row(0) = x.transpose();
+  img.R_sensor_scene.row(1) = y.transpose();
+  img.R_sensor_scene.row(2) = z.transpose();
+  // Median depth and point spacing set the focal length so one pixel is about one point.
+  std::vector<float> depths;
+  for (std::size_t i = 0; i < scene.size(); i += std::max<std::size_t>(1, scene.size() / 500))
+    depths.push_back(z.dot(scene.positions[i] - sensor));
+  std::nth_element(depths.begin(), depths.begin() + long(depths.size() / 2), depths.end());
+  const float median_depth = std::max(1e-6f, depths[depths.size() / 2]);
+  double spacing = pixel_size;
+  if (!(spacing > 0.0)) {
+    const KdTree tree(scene.positions);
+    std::vector<float> nn;
+    for (std::size_t i = 0; i < scene.size(); i += std::max<std::size_t>(1, scene.size() / 300)) {
+      const auto k = tree.knn(scene.positions[i], 2);
+      if (k.size() == 2) nn.push_back(std::sqrt(k[1].squared_distance));
+    }
+    std::nth_element(nn.begin(), nn.begin() + long(nn.size() / 2), nn.end());
+    spacing = nn.empty() ? 1e-3 : std::max(1e-9, double(nn[nn.size() / 2]));
+    spacing *= 1.2;  // a little coarser than the points so the image has few holes
+  }
+  spacing_out = spacing;
+  img.f = float(median_depth / spacing);
+  float umin = 1e30f, umax = -1e30f, vmin = 1e30f, vmax = -1e30f;
+  for (const auto& p : scene.positions) {
+    const Vector3f q = img.R_sensor_scene * (p - sensor);
+    if (!(q.z() > 0.0f)) continue;
+    umin = std::min(umin, img.f * q.x() / q.z());
+    umax = std::max(umax, img.f * q.x() / q.z());
+    vmin = std::min(vmin, img.f * q.y() / q.z());
+    vmax = std::max(vmax, img.f * q.y() / q.z());
+  }
+  if (umin > umax) throw InvalidArgument("verify_hypotheses: no scene point in front of the sensor position");
+  const float margin = 4.0f;
+  img.cx = -umin + margin;
+  img.cy = -vmin + margin;
+  img.width = std::min(4000, int(umax - umin + 2 * margin) + 1);
+  img.height = std::min(4000, int(vmax - vmin + 2 * margin) + 1);
+  img.depth.assign(std::size_t(img.width) * std::size_t(img.height), std::numeric_limits<float>::infinity());
+  for (const auto& p : scene.positions) {
+    int px;
+    float d;
+    if (img.project(p, px, d)) img.depth[std::size_t(px)] = std::min(img.depth[std::size_t(px)], d);
+  }
+  return img;
+}
+
+struct Sphere {
+  Vector3f c;
+  float r;
+};
+
+// Inner spheres: farthest-point samples pushed inward along -normal by r, r shrunk until the sphere
+// stays clear of the surface (nearest model point at least 0.7 r away).
+std::vector<Sphere> inner_spheres(const PointCloud& model, int count) {
+  std::vector<Sphere> out;
+  if (model.empty()) return out;
+  const KdTree tree(model.positions);
+  const double diameter = bounding_box(model).diagonal();
+  std::vector<float> dist(model.size(), std::numeric_limits<float>::max());
+  std::size_t next = 0;
+  for (int k = 0; k < count * 3 && int(out.size()) < count; ++k) {
+    const Vector3f p = model.positions[next], n = model.normals[next];
+    for (std::size_t i = 0; i < model.size(); ++i) dist[i] = std::min(dist[i], (model.positions[i] - p).squaredNorm());
+    next = std::size_t(std::max_element(dist.begin(), dist.end()) - dist.begin());
+    if (!n.allFinite()) continue;
+    for (float r = float(0.08 * diameter); r >= float(0.008 * diameter); r *= 0.5f) {
+      const Vector3f c = p - r * n.normalized();
+      Neighbor nb;
+      if (tree.nearest(c, nb) && std::sqrt(nb.squared_distance) >= 0.7f * r) {
+        out.push_back({c, r});
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const std::vector<Detection>& cands,
+                                               const std::vector<PointCloud>& model_clouds,
+                                               const HypothesisVerificationSettings& s) {
+  Timer timer;
+  const PointCloud scene = remove_non_finite(scene_in);
+  if (scene.size() < 3) throw InvalidArgument("verify_hypotheses: scene has fewer than 3 finite points");
+  if (!(s.weight >= 0.0 && s.weight <= 1.0)) throw InvalidArgument("verify_hypotheses: weight w must be in [0, 1]");
+  for (const auto& d : cands) {
+    if (d.model_index < 0 || std::size_t(d.model_index) >= model_clouds.size())
+      throw InvalidArgument("verify_hypotheses: candidate model_index " + std::to_string(d.model_index) + " out of range (" +
+                            std::to_string(model_clouds.size()) + " model clouds)");
+    const auto& m = model_clouds[std::size_t(d.model_index)];
+    if (m.empty() || !m.has_normals())
+      throw InvalidArgument("verify_hypotheses: model cloud " + std::to_string(d.model_index) + " is empty or has no normals");
+  }
+  HypothesisVerificationResult out;
+  const std::size_t n = cands.size();
+  out.explained_pixels.assign(n, 0);
+  out.conflict_pixels.assign(n, 0);
+  out.visible_pixels.assign(n, 0);
+  if (n == 0) {
+    out.seconds = timer.seconds();
+    return out;
+  }
+  double spacing = 0.0;
+  const RangeImage img = make_range_image(scene, s.sensor_position, s.pixel_size, spacing);
+  const float tol = float(s.depth_tolerance > 0.0 ? s.depth_tolerance : 2.0 * spacing);
+
+  // Render each hypothesis (facing model points, z-buffered per pixel) against the scene depth.
+  std::vector<std::vector<int>> explained(n);
+  std::vector<Sphere> outer(n);
+  std::vector<std::vector<Sphere>> spheres_model(model_clouds.size());
+  std::vector<char> have_spheres(model_clouds.size(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& d = cands[i];
+    const auto& m = model_clouds[std::size_t(d.model_index)];
+    if (!have_spheres[std::size_t(d.model_index)]) {
+      spheres_model[std::size_t(d.model_index)] = inner_spheres(m, s.inner_spheres);
+      have_spheres[std::size_t(d.model_index)] = 1;
+    }
+    const Eigen::Matrix3f R = d.T_scene_model.linear().cast<float>();
+    const Vector3f t = d.T_scene_model.translation().cast<float>();
+    std::unordered_map<int, float> zbuf;
+    Vector3f c = Vector3f::Zero();
+    for (std::size_t k = 0; k < m.size(); ++k) {
+      const Vector3f p = R * m.positions[k] + t;
+      c += p;
+      const Vector3f nn = R * m.normals[k];
+      if (nn.dot(s.sensor_position - p) <= 0.0f) continue;  // back-facing: not rendered
+      int px;
+      float z;
+      if (!img.project(p, px, z)) continue;
+      auto [it, fresh] = zbuf.try_emplace(px, z);
+      if (!fresh) it->second = std::min(it->second, z);
+    }
+    c /= float(m.size());
+    float rad = 0.0f;
+    for (const auto& p : m.positions) rad = std::max(rad, (R * p + t - c).norm());
+    outer[i] = {c, rad};
+    for (const auto& [px, z] : zbuf) {
+      const float ds = img.depth[std::size_t(px)];
+      if (!std::isfinite(ds)) continue;  // no measurement: unknown
+      if (z < ds - tol) {
+        ++out.conflict_pixels[i];  // the sensor sees through where this hypothesis claims a surface
+        ++out.visible_pixels[i];
+      } else if (z <= ds + tol) {
+        explained[i].push_back(px);
+        ++out.visible_pixels[i];
+      }  // else hidden behind the scene surface: occluded, no evidence either way
+    }
+    std::sort(explained[i].begin(), explained[i].end());
+    out.explained_pixels[i] = int(explained[i].size());
+  }
+
+  // Collisions: outer spheres first, then inner spheres.
+  std::vector<std::vector<int>> collide(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if ((outer[i].c - outer[j].c).norm() > outer[i].r + outer[j].r) continue;
+      const auto& si = spheres_model[std::size_t(cands[i].model_index)];
+      const auto& sj = spheres_model[std::size_t(cands[j].model_index)];
+      const Eigen::Matrix3f Ri = cands[i].T_scene_model.linear().cast<float>(), Rj = cands[j].T_scene_model.linear().cast<float>();
+      const Vector3f ti = cands[i].T_scene_model.translation().cast<float>(), tj = cands[j].T_scene_model.translation().cast<float>();
+      bool hit = false;
+      for (const auto& a : si) {
+        const Vector3f ca = Ri * a.c + ti;
+        for (const auto& b : sj)
+          if ((ca - (Rj * b.c + tj)).norm() < float(1.0 - s.collision_tolerance) * (a.r + b.r)) {
+            hit = true;
+            break;
+          }
+        if (hit) break;
+      }
+      if (hit) {
+        collide[i].push_back(int(j));
+        collide[j].push_back(int(i));
+        ++out.collisions;
+      }
+    }
+
+  // Subset optimization with incremental cost.
+  std::vector<char> eligible(n, 0);
+  double mean_visible = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    eligible[i] = out.visible_pixels[i] > 0 &&
+                  double(out.explained_pixels[i]) >= s.min_explained_fraction * double(out.visible_pixels[i]) &&
+                  out.explained_pixels[i] > 0;
+    mean_visible += out.visible_pixels[i];
+  }
+  mean_visible = std::max(1.0, mean_visible / double(n));
+  std::unordered_map<int, int> count;
+  std::vector<char> in(n, 0);
+  auto delta = [&](std::size_t i) {  // cost change of toggling i
+    const double sign = in[i] ? -1.0 : 1.0;
+    double consistency = 0.0;
+    for (int px : explained[i]) {
+      const auto it = count.find(px);
+      const int k = it == count.end() ? 0 : it->second;
+      if (!in[i]) consistency += k == 0 ? 1.0 : -1.0;  // s(k+1) - s(k)
+      else consistency += k == 1 ? -1.0 : 1.0;         // s(k-1) - s(k)
+    }
+    consistency -= sign * s.conflict_weight * out.conflict_pixels[i];
+    double collision = 0.0;
+    for (int j : collide[i])
+      if (in[std::size_t(j)]) collision += 0.5 * (out.visible_pixels[i] + out.visible_pixels[std::size_t(j)]);
+    return -(1.0 - s.weight) * consistency + s.weight * sign * collision;
+  };
+  auto toggle = [&](std::size_t i) {
+    for (int px : explained[i]) count[px] += in[i] ? -1 : 1;
+    in[i] = !in[i];
+  };
+  double cost = 0.0;
+  for (;;) {  // greedy: add the best improving candidate
+    double best = -1e-9;
+    std::size_t bi = n;
+    for (std::size_t i = 0; i < n; ++i)
+      if (eligible[i] && !in[i]) {
+        const double dl = delta(i);
+        if (dl < best) {
+          best = dl;
+          bi = i;
+        }
+      }
+    if (bi == n) break;
+    toggle(bi);
+    cost += best;
+  }
+  std::vector<char> best_in = in;
+  double best_cost = cost;
+  Rng rng(s.seed);
+  std::vector<std::size_t> pool;
+  for (std::size_t i = 0; i < n; ++i)
+    if (eligible[i]) pool.push_back(i);
+  if (!pool.empty())
+    for (int it = 0; it < s.annealing_iterations; ++it) {
+      const double T = s.initial_temperature * mean_visible * (1.0 - double(it) / double(s.annealing_iterations));
+      const std::size_t i = pool[std::size_t(rng.uniform_int(0, int(pool.size()) - 1))];
+      const double dl = delta(i);
+      if (dl < 0.0 || (T > 0.0 && rng.uniform() < std::exp(-dl / T))) {
+        toggle(i);
+        cost += dl;
+        if (cost < best_cost - 1e-9) {
+          best_cost = cost;
+          best_in = in;
+        }
+      }
+    }
+  for (std::size_t i = 0; i < n; ++i)
+    if (best_in[i]) out.accepted.push_back(int(i));
+  out.cost = best_cost;
+  out.seconds = timer.seconds();
+  return out;
+}
+
+}  // namespace rpk::recognition

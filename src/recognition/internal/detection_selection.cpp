@@ -1,0 +1,72 @@
+// Hypothesis verification, non-maximum suppression and pick list shared by detect_vector_pairs and
+// detect_ppf (see detection_selection.hpp).
+#include "detection_selection.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "rpk/recognition/hypothesis_verification.hpp"
+
+namespace rpk::recognition::internal {
+
+void select_detections(const PointCloud& scene, std::vector<Detection> candidates, const std::vector<SelectionModel>& models,
+                       const SelectionSettings& s, DetectResult& result) {
+  if (s.verify_hypotheses && !candidates.empty()) {
+    std::vector<PointCloud> clouds;
+    for (const auto& m : models) clouds.push_back(*m.cloud);
+    HypothesisVerificationSettings hv;
+    hv.sensor_position = s.sensor_position;
+    hv.weight = s.verification_weight;
+    hv.seed = s.seed;
+    const HypothesisVerificationResult v = verify_hypotheses(scene, candidates, clouds, hv);
+    std::vector<Detection> kept;
+    for (int i : v.accepted) {
+      Detection d = candidates[std::size_t(i)];
+      d.explained_pixels = v.explained_pixels[std::size_t(i)];
+      kept.push_back(d);
+    }
+    result.candidates_verified = candidates.size();
+    result.verification_seconds = v.seconds;
+    candidates = std::move(kept);
+  }
+  // NMS: best score x support first; drop candidates centred near an accepted one.
+  std::stable_sort(candidates.begin(), candidates.end(), [](const Detection& a, const Detection& b) {
+    const double qa = a.score * a.support, qb = b.score * b.support;
+    return qa != qb ? qa > qb : a.support > b.support;
+  });
+  auto centre = [&](const Detection& d) {
+    return Eigen::Vector3d(d.T_scene_model * models[std::size_t(d.model_index)].centroid.cast<double>());
+  };
+  result.detections.clear();
+  for (const auto& c : candidates) {
+    const double dc = models[std::size_t(c.model_index)].diameter;
+    bool dup = false;
+    for (const auto& a : result.detections) {
+      const double da = models[std::size_t(a.model_index)].diameter;
+      if ((centre(c) - centre(a)).norm() < s.nms_distance * std::min(dc, da)) {
+        dup = true;
+        break;
+      }
+    }
+    if (!dup) result.detections.push_back(c);
+  }
+  // Pick list: most exposed first (visibility), then nearer the sensor.
+  result.pick_order.resize(result.detections.size());
+  std::iota(result.pick_order.begin(), result.pick_order.end(), 0);
+  const Eigen::Vector3d sensor = s.sensor_position.cast<double>();
+  std::stable_sort(result.pick_order.begin(), result.pick_order.end(), [&](int a, int b) {
+    const auto& da = result.detections[std::size_t(a)];
+    const auto& db = result.detections[std::size_t(b)];
+    if (std::abs(da.visibility - db.visibility) > 0.05) return da.visibility > db.visibility;
+    return (centre(da) - sensor).norm() < (centre(db) - sensor).norm();
+  });
+}
+
+void set_result_message(DetectResult& result, const char* no_match, const char* no_support) {
+  if (result.detections.empty()) result.message = std::string("no detections: ") + (result.matches == 0 ? no_match : no_support);
+  else result.message = std::to_string(result.detections.size()) + " detections";
+}
+
+}  // namespace rpk::recognition::internal

@@ -1,0 +1,55 @@
+#pragma once
+// Final selection of detections shared by the vector-pair detector and the PPF baseline: optional
+// hypothesis verification (thesis seed 003, chapter 5) over all models' candidates, non-maximum
+// suppression by centre distance, and the pick list (most exposed first, then nearer the sensor).
+#include <vector>
+#include "rpk/core/point_cloud.hpp"
+#include "rpk/recognition/vector_pair_detector.hpp"
+
+namespace rpk::recognition::internal {
+
+/// What selection needs of each model (indexed by Detection::model_index).
+struct SelectionModel {
+  const PointCloud* cloud = nullptr;     ///< model points with outward normals (verification)
+  Vector3f centroid = Vector3f::Zero();  ///< [model unit]
+  double diameter = 0.0;
+};
+
+struct SelectionSettings {
+  bool verify_hypotheses = true;
+  double verification_weight = 0.3;
+  std::uint64_t seed = 1;
+  Vector3f sensor_position = Vector3f::Zero();
+  double nms_distance = 0.4;  ///< [fraction of the smaller diameter]
+};
+
+/// Fills result.detections, result.pick_order and (when verifying) candidates_verified and
+/// verification_seconds. `scene` has normals toward the sensor.
+void select_detections(const PointCloud& scene, std::vector<Detection> candidates, const std::vector<SelectionModel>& models,
+                       const SelectionSettings& settings, DetectResult& result);
+
+/// result.message once selection is done: the detection count, or why there is none (`no_match` when no
+/// scene feature matched any model, `no_support` when no hypothesis passed the score).
+void set_result_message(DetectResult& result, const char* no_match, const char* no_support);
+
+/// SelectionModel of each model (VectorPairModel, PpfModel: cloud, centroid, diameter); `models` must outlive the result.
+template <class Model>
+std::vector<SelectionModel> selection_models(const std::vector<Model>& models) {
+  std::vector<SelectionModel> out;
+  for (const auto& m : models) out.push_back({&m.cloud, m.centroid, m.diameter});
+  return out;
+}
+
+/// SelectionSettings from a detector's settings (DetectSettings, PpfDetectSettings: same field names).
+template <class DetectorSettings>
+SelectionSettings selection_settings(const DetectorSettings& s) {
+  SelectionSettings out;
+  out.verify_hypotheses = s.verify_hypotheses;
+  out.verification_weight = s.verification_weight;
+  out.seed = s.seed;
+  out.sensor_position = s.sensor_position;
+  out.nms_distance = s.nms_distance;
+  return out;
+}
+
+}  // namespace rpk::recognition::internal

@@ -1,0 +1,72 @@
+#pragma once
+// Scoring and ICP refinement of one pose hypothesis, shared by the vector-pair detector (thesis seed 003,
+// visibility-aware alignment, Eq. 2.15-2.17) and the PPF baseline: only model points whose normal faces
+// the sensor are expected in the scene; a facing point is supported when a scene point lies within the
+// gate with a compatible normal. Refinement: support at twice the gate, point-to-plane / point-to-point
+// ICP (rpk::registration::icp) of the facing model points, support again.
+#include <cstddef>
+#include <string>
+#include <vector>
+#include "rpk/core/point_cloud.hpp"
+#include "rpk/core/transforms.hpp"
+#include "rpk/recognition/vector_pair_detector.hpp"
+#include "rpk/registration/icp.hpp"
+#include "rpk/registration/registration_target.hpp"
+#include "rpk/search/kd_tree.hpp"
+
+namespace rpk::recognition::internal {
+
+struct Support {
+  int facing = 0;     ///< model points facing the sensor (Eq. 2.16)
+  int supported = 0;  ///< of those, confirmed by a scene point
+};
+
+struct SupportSettings {
+  Vector3f sensor_position = Vector3f::Zero();  ///< [scene unit]
+  float gate = 0.0f;                 ///< [scene unit] scene point distance
+  float cos_normal = 0.8f;           ///< normal agreement cos(angle) at least this ...
+  bool ignore_normal_sign = false;   ///< ... on |n_scene . n_model| (else the signed dot product)
+};
+
+/// Support of `model` (points with outward normals, model frame) at pose T. Appends the facing model
+/// point indices to facing_idx when given. `tree` is built over `scene`, which has normals.
+Support facing_support(const PointCloud& model, const Isometry3d& T, const KdTree& tree, const PointCloud& scene,
+                       const SupportSettings& settings, std::vector<std::size_t>* facing_idx = nullptr);
+
+/// The scene a hypothesis is scored and refined against.
+struct ScoringScene {
+  const PointCloud& cloud;  ///< with normals toward the sensor
+  const KdTree& tree;       ///< over cloud
+  const registration::RegistrationTarget& target;  ///< over cloud, with normals
+};
+
+struct RefinementSettings {
+  SupportSettings support;
+  registration::IcpSettings icp;     ///< initial_guess and num_threads are set per hypothesis
+  bool keep_initial_if_better = false;  ///< keep T0 when it is supported better than the ICP result
+  double min_score = 0.35;           ///< supported / facing to accept
+  int min_support = 25;              ///< supported points to accept
+  /// Before ICP, T0 needs this share of min_support within twice the gate. Coarse cluster poses (vector
+  /// pairs: often 0.2-0.3 D off) still converge under ICP, so that detector sets 0 (ICP always runs).
+  double initial_support_fraction = 0.5;
+};
+
+/// Scores T0 (gate x 2), refines it by ICP on the facing model points and scores again. Fills
+/// T_scene_model, T_scene_model_initial, support, score, visibility (= score) and icp_rmse of `out`;
+/// returns false (out untouched otherwise) when the hypothesis is rejected.
+bool refine_hypothesis(const PointCloud& model, const Isometry3d& T0, const ScoringScene& scene,
+                       const RefinementSettings& settings, Detection& out);
+
+/// A clustered pose of one model and the votes behind it.
+struct Hypothesis {
+  Isometry3d T_scene_model = Isometry3d::Identity();
+  int votes = 0;
+};
+
+/// refine_hypothesis for every hypothesis (in parallel, one ICP per task); the accepted ones as
+/// detections of model `name` / `model_index`, in hypothesis order (independent of the thread count).
+std::vector<Detection> refine_hypotheses(const PointCloud& model, const std::string& name, int model_index,
+                                         const std::vector<Hypothesis>& hypotheses, const ScoringScene& scene,
+                                         const RefinementSettings& settings, int num_threads);
+
+}  // namespace rpk::recognition::internal

@@ -1,0 +1,168 @@
+// Pose clustering of voted rigid transforms (thesis seed 003, chapter 2: translation voting grid and
+// rotation clustering; Drost et al. 2010, pose clustering). Votes are binned by translation into a grid
+// of `translation_cell`; in order of cell density, each vote joins the first cluster whose seed lies
+// within translation_cell and rotation_radius, else it seeds a new one. The heaviest clusters are then
+// re-gathered once around their mean (all votes within the radii, so a mode split across seeds is
+// recovered) and near-duplicate clusters are suppressed. Rotations are averaged as sign-aligned,
+// weighted quaternion sums (a good approximation of the chordal mean for tight clusters).
+#include "recognition/internal/pose_clustering.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+#include "rpk/core/error.hpp"
+
+namespace rpk::recognition::internal {
+namespace {
+
+struct Cell {
+  int x, y, z;
+  bool operator==(const Cell& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+struct CellHash {
+  std::size_t operator()(const Cell& c) const {
+    return std::size_t(std::uint64_t(std::uint32_t(c.x)) * 73856093u ^ std::uint64_t(std::uint32_t(c.y)) * 19349663u ^
+                       std::uint64_t(std::uint32_t(c.z)) * 83492791u);
+  }
+};
+
+Cell cell_of(const Eigen::Vector3d& t, double cell) {
+  return {int(std::floor(t.x() / cell)), int(std::floor(t.y() / cell)), int(std::floor(t.z() / cell))};
+}
+
+struct Accumulator {
+  Eigen::Quaterniond q_seed;
+  Eigen::Vector3d t_seed;
+  Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
+  Eigen::Vector3d t_sum = Eigen::Vector3d::Zero();
+  double weight = 0.0;
+  int votes = 0;
+
+  void add(const Eigen::Quaterniond& q_in, const Eigen::Vector3d& t, double w) {
+    Eigen::Quaterniond q = q_in;
+    if (q.dot(q_seed) < 0.0) q.coeffs() = -q.coeffs();
+    q_sum += w * q.coeffs();
+    t_sum += w * t;
+    weight += w;
+    ++votes;
+  }
+  PoseCluster mean() const {
+    PoseCluster c;
+    Eigen::Quaterniond q;
+    q.coeffs() = q_sum.norm() > 0.0 ? Eigen::Vector4d(q_sum.normalized()) : q_seed.coeffs();
+    c.T_scene_model = Isometry3d::Identity();
+    c.T_scene_model.linear() = q.normalized().toRotationMatrix();
+    c.T_scene_model.translation() = weight > 0.0 ? Eigen::Vector3d(t_sum / weight) : t_seed;
+    c.weight = weight;
+    c.votes = votes;
+    return c;
+  }
+};
+
+}  // namespace
+
+std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const PoseClusteringSettings& s) {
+  if (!(s.translation_cell > 0.0))
+    throw InvalidArgument("cluster_poses: translation_cell must be > 0 (got " + std::to_string(s.translation_cell) + ")");
+  if (!(s.rotation_radius > 0.0))
+    throw InvalidArgument("cluster_poses: rotation_radius must be > 0 (got " + std::to_string(s.rotation_radius) + ")");
+  if (votes.empty() || s.max_clusters <= 0) return {};
+  const double cell = s.translation_cell;
+  const double r2 = cell * cell;
+  const double cos_half = std::cos(0.5 * std::min(s.rotation_radius, std::numbers::pi));  // |q1 . q2| >= cos(angle / 2)
+
+  const std::size_t n = votes.size();
+  std::vector<Eigen::Quaterniond> q(n);
+  std::vector<Cell> vc(n);
+  std::unordered_map<Cell, std::vector<std::uint32_t>, CellHash> grid;  // translation voting grid
+  std::unordered_map<Cell, double, CellHash> cell_weight;
+  for (std::size_t i = 0; i < n; ++i) {
+    q[i] = Eigen::Quaterniond(votes[i].T_scene_model.linear()).normalized();
+    vc[i] = cell_of(votes[i].T_scene_model.translation(), cell);
+    grid[vc[i]].push_back(std::uint32_t(i));
+    cell_weight[vc[i]] += double(votes[i].weight);
+  }
+  // Densest cells first, so cluster seeds come from the modes; ties by vote weight, then input order.
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const double ca = cell_weight[vc[a]], cb = cell_weight[vc[b]];
+    if (ca != cb) return ca > cb;
+    return votes[a].weight > votes[b].weight;
+  });
+
+  auto close = [&](const Eigen::Vector3d& ta, const Eigen::Quaterniond& qa, const Eigen::Vector3d& tb,
+                   const Eigen::Quaterniond& qb) { return (ta - tb).squaredNorm() < r2 && std::abs(qa.dot(qb)) >= cos_half; };
+
+  // Greedy pass: seeds indexed by their translation cell.
+  std::vector<Accumulator> acc;
+  std::unordered_map<Cell, std::vector<std::uint32_t>, CellHash> seeds;
+  for (std::uint32_t i : order) {
+    const Eigen::Vector3d& t = votes[i].T_scene_model.translation();
+    const Cell c = vc[i];
+    std::uint32_t best = std::uint32_t(-1);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = seeds.find({c.x + dx, c.y + dy, c.z + dz});
+          if (it == seeds.end()) continue;
+          for (std::uint32_t k : it->second)
+            if (k < best && close(t, q[i], acc[k].t_seed, acc[k].q_seed)) best = k;  // first-created seed wins
+        }
+    if (best == std::uint32_t(-1)) {
+      best = std::uint32_t(acc.size());
+      Accumulator a;
+      a.q_seed = q[i];
+      a.t_seed = t;
+      acc.push_back(a);
+      seeds[c].push_back(best);
+    }
+    acc[best].add(q[i], t, double(votes[i].weight));
+  }
+  std::vector<PoseCluster> greedy;
+  greedy.reserve(acc.size());
+  for (const auto& a : acc) greedy.push_back(a.mean());
+  std::stable_sort(greedy.begin(), greedy.end(), [](const PoseCluster& a, const PoseCluster& b) { return a.weight > b.weight; });
+  greedy.resize(std::min<std::size_t>(greedy.size(), std::size_t(s.max_clusters) * 4));
+
+  // Re-gather around each mean: every vote within the radii of the cluster mean counts.
+  std::vector<PoseCluster> refined;
+  refined.reserve(greedy.size());
+  for (const auto& g : greedy) {
+    Accumulator a;
+    a.q_seed = Eigen::Quaterniond(g.T_scene_model.linear()).normalized();
+    a.t_seed = g.T_scene_model.translation();
+    const Cell c = cell_of(a.t_seed, cell);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find({c.x + dx, c.y + dy, c.z + dz});
+          if (it == grid.end()) continue;
+          for (std::uint32_t i : it->second)
+            if (close(votes[i].T_scene_model.translation(), q[i], a.t_seed, a.q_seed)) a.add(q[i], votes[i].T_scene_model.translation(), double(votes[i].weight));
+        }
+    refined.push_back(a.votes > 0 ? a.mean() : g);
+  }
+  std::stable_sort(refined.begin(), refined.end(), [](const PoseCluster& a, const PoseCluster& b) { return a.weight > b.weight; });
+
+  // Suppress clusters that duplicate a heavier one.
+  std::vector<PoseCluster> out;
+  std::vector<Eigen::Quaterniond> out_q;
+  for (const auto& c : refined) {
+    const Eigen::Quaterniond qc(c.T_scene_model.linear());
+    bool dup = false;
+    for (std::size_t k = 0; k < out.size() && !dup; ++k)
+      dup = close(c.T_scene_model.translation(), qc, out[k].T_scene_model.translation(), out_q[k]);
+    if (dup) continue;
+    out.push_back(c);
+    out_q.push_back(qc);
+    if (out.size() >= std::size_t(s.max_clusters)) break;
+  }
+  return out;
+}
+
+}  // namespace rpk::recognition::internal

@@ -1,0 +1,32 @@
+#pragma once
+// Pose clustering of voted rigid transforms, shared by the vector-pair detector (thesis seed 003,
+// chapter 2: translation voting grid + rotation clustering) and the PPF baseline (Drost et al. 2010,
+// pose clustering): votes whose translations and rotations are close are grouped, each group averaged.
+#include <vector>
+#include "rpk/core/transforms.hpp"
+
+namespace rpk::recognition::internal {
+
+struct PoseVote {
+  Isometry3d T_scene_model;
+  float weight = 1.0f;
+};
+
+struct PoseCluster {
+  Isometry3d T_scene_model;
+  double weight = 0.0;
+  int votes = 0;
+};
+
+struct PoseClusteringSettings {
+  double translation_cell = 0.0;  ///< [scene unit] voting cell / translation radius for merging
+  double rotation_radius = 0.35;  ///< [rad]
+  int max_clusters = 25;
+};
+
+/// Groups votes whose translations and rotations are close; returns clusters by weight (desc),
+/// each pose the weighted average of its members. Deterministic.
+/// Throws InvalidArgument when translation_cell <= 0 or rotation_radius <= 0.
+std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const PoseClusteringSettings& s);
+
+}  // namespace rpk::recognition::internal

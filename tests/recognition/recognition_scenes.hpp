@@ -1,0 +1,15 @@
+#pragma once
+// Scanned test scenes shared by the recognition tests (vector pairs and PPF): a structured-light scanner
+// straight down from kSensor over a 0.3 m floor box whose top is z = 0, optionally with one part.
+#include "rpk/core/point_cloud.hpp"
+#include "rpk/core/transforms.hpp"
+#include "rpk/core/triangle_mesh.hpp"
+
+namespace rpk::recognition::test_scenes {
+
+inline const Eigen::Vector3d kSensor(0.0, 0.0, 0.45);  ///< [m] scanner centre
+
+/// The scan of the floor and, when `part` is given, the part at pose T_scene_part.
+PointCloud scan_scene(const TriangleMesh* part, const Isometry3d& T_scene_part);
+
+}  // namespace rpk::recognition::test_scenes
