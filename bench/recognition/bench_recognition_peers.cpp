@@ -45,6 +45,7 @@
 #include <string>
 #include <vector>
 
+#include "rpk/io/range_scan_conf.hpp"
 #include "rpk/core/random.hpp"
 #include "rpk/features/normals.hpp"
 #include "rpk/features/voxel_downsample.hpp"
@@ -377,22 +378,6 @@ fs::path shared_data() {
   return fs::path(RPK_BENCH_SOURCE_DIR) / ".." / "shared" / "data";
 }
 
-Isometry3d bun_conf_pose(const fs::path& conf, const std::string& file) {
-  std::ifstream in(conf);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string kind, name;
-    double tx, ty, tz, qx, qy, qz, qw;
-    if (!(ls >> kind >> name >> tx >> ty >> tz >> qx >> qy >> qz >> qw) || kind != "bmesh" || name != file) continue;
-    Isometry3d T = Isometry3d::Identity();  // p_model = R(q)^T p + t (SOURCE.md)
-    T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix().transpose();
-    T.translation() = Eigen::Vector3d(tx, ty, tz);
-    return T;
-  }
-  throw std::runtime_error("no pose for " + file + " in " + conf.string());
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -442,7 +427,7 @@ int main(int argc, char** argv) {
       sc.name = f;
       sc.prepared = prepare(io::read_point_cloud(dir / (f + ".ply")), 0.025 * m->diameter, 1);
       sc.sensor = Vector3f(0, 0, 1);  // range-scan frame: the scanner looks down -z
-      sc.instances["bunny"] = {{bun_conf_pose(dir / "bun.conf", f + ".ply").inverse(), 1.0}};
+      sc.instances["bunny"] = {{rpk::io::range_scan_pose(dir / "bun.conf", f + ".ply").inverse(), 1.0}};
       scenes.push_back(std::move(sc));
     }
     models["bunny"] = std::move(m);

@@ -11,4 +11,5 @@ list(APPEND RPK_IO_SOURCES
 list(APPEND RPK_IO_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/mesh_io.cpp
   ${CMAKE_CURRENT_LIST_DIR}/image_io.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/range_scan_conf.cpp
 )

@@ -5,4 +5,5 @@ list(APPEND RPK_IO_TEST_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/test_text_cloud.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_mesh_io.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_png.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_range_scan_conf.cpp
 )

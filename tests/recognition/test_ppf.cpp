@@ -9,6 +9,7 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include "rpk/io/range_scan_conf.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/features/voxel_downsample.hpp"
 #include "rpk/io/mesh_io.hpp"
@@ -187,20 +188,7 @@ TEST(PpfDetection, SameResultForAnyThreadCount) {
 TEST(PpfDetection, StanfordBunnyScanAgainstBunConf) {
   RPK_REQUIRE_SHARED_DATA(dir, "stanford_bunny_scans");
   const PpfModel model = train_ppf_model(io::read_mesh(dir / "reconstruction/bun_zipper_res2.ply"), "bunny");
-  std::ifstream conf(dir / "data/bun.conf");
-  std::string line;
-  Isometry3d T_model_scan = Isometry3d::Identity();
-  bool have = false;
-  while (std::getline(conf, line)) {
-    std::istringstream ls(line);
-    std::string kind, file;
-    double tx, ty, tz, qx, qy, qz, qw;
-    if (!(ls >> kind >> file >> tx >> ty >> tz >> qx >> qy >> qz >> qw) || kind != "bmesh" || file != "bun045.ply") continue;
-    T_model_scan.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix().transpose();
-    T_model_scan.translation() = Eigen::Vector3d(tx, ty, tz);
-    have = true;
-  }
-  ASSERT_TRUE(have);
+  const Isometry3d T_model_scan = io::range_scan_pose(dir / "data/bun.conf", "bun045.ply");
   const PointCloud scan = io::read_point_cloud(dir / "data/bun045.ply");
   PpfDetectSettings s;
   s.sensor_position = Vector3f(0, 0, 1);

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "registration/registration_scenes.hpp"
+#include "rpk/io/range_scan_conf.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/features/fpfh.hpp"
 #include "rpk/features/normals.hpp"
@@ -136,24 +137,6 @@ TEST(GlobalRegistration, FailuresAreReportedAndBadInputThrows) {
   EXPECT_THROW(reg::match_features({}, {}), rpk::InvalidArgument);
 }
 
-namespace {
-Isometry3d conf_pose(const std::filesystem::path& conf, const std::string& file) {
-  std::ifstream in(conf);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string kind, name;
-    double tx, ty, tz, qx, qy, qz, qw;
-    if (!(ls >> kind >> name >> tx >> ty >> tz >> qx >> qy >> qz >> qw) || kind != "bmesh" || name != file) continue;
-    Isometry3d T = Isometry3d::Identity();
-    T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix().transpose();
-    T.translation() = Eigen::Vector3d(tx, ty, tz);
-    return T;
-  }
-  throw std::runtime_error("no pose for " + file);
-}
-}  // namespace
-
 TEST(GlobalRegistrationBunny, RansacThenIcpMatchesBunConf) {
   RPK_REQUIRE_SHARED_DATA(dir, "stanford_bunny_scans/data");
   const double voxel = 0.004;
@@ -164,7 +147,7 @@ TEST(GlobalRegistrationBunny, RansacThenIcpMatchesBunConf) {
   };
   const auto target = load("bun000.ply");
   const auto source0 = load("bun045.ply");
-  const Isometry3d T_gt0 = conf_pose(dir / "bun.conf", "bun000.ply").inverse() * conf_pose(dir / "bun.conf", "bun045.ply");
+  const Isometry3d T_gt0 = rpk::io::range_scan_pose(dir / "bun.conf", "bun000.ply").inverse() * rpk::io::range_scan_pose(dir / "bun.conf", "bun045.ply");
   // Move the source far away with a large rotation so the problem is global.
   const Isometry3d T_move = rpk::test::random_transform(2.5, 0.3, 77);
   const auto source = rpk::transformed(source0, T_move);

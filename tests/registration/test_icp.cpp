@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "registration/registration_scenes.hpp"
+#include "rpk/io/range_scan_conf.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/core/random.hpp"
 #include "rpk/features/normals.hpp"
@@ -333,24 +334,6 @@ TEST(Icp, OrganizedSourceWithInvalidPixelsIsAccepted) {
 // ---------------------------------------------------------------------------------------------
 // Stanford bunny range scans with the bun.conf ground truth (p_world = R(q)^T p + t, see SOURCE.md).
 
-namespace {
-Isometry3d bunny_pose(const std::filesystem::path& conf, const std::string& file) {
-  std::ifstream in(conf);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string kind, name;
-    double tx, ty, tz, qx, qy, qz, qw;
-    if (!(ls >> kind >> name >> tx >> ty >> tz >> qx >> qy >> qz >> qw) || kind != "bmesh" || name != file) continue;
-    Isometry3d T = Isometry3d::Identity();
-    T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix().transpose();
-    T.translation() = Eigen::Vector3d(tx, ty, tz);
-    return T;
-  }
-  throw std::runtime_error("no pose for " + file + " in " + conf.string());
-}
-}  // namespace
-
 TEST(IcpBunny, ScanPairsMatchBunConf) {
   RPK_REQUIRE_SHARED_DATA(dir, "stanford_bunny_scans/data");
   const auto load = [&](const std::string& f) {
@@ -359,10 +342,10 @@ TEST(IcpBunny, ScanPairsMatchBunConf) {
     return c;
   };
   const auto target = load("bun000.ply");
-  const Isometry3d T_w0 = bunny_pose(dir / "bun.conf", "bun000.ply");
+  const Isometry3d T_w0 = rpk::io::range_scan_pose(dir / "bun.conf", "bun000.ply");
   for (const std::string f : {"bun045.ply", "bun315.ply"}) {
     const auto source = load(f);
-    const Isometry3d T_gt = T_w0.inverse() * bunny_pose(dir / "bun.conf", f);
+    const Isometry3d T_gt = T_w0.inverse() * rpk::io::range_scan_pose(dir / "bun.conf", f);
     for (auto cost : {reg::IcpCost::point_to_plane, reg::IcpCost::generalized}) {
       reg::IcpSettings s;
       s.cost = cost;
