@@ -84,6 +84,9 @@ struct Instance {
 struct SceneCase {
   std::string dataset, name;
   PointCloud prepared;  // common preprocessing applied
+  /// Bins: the same voxel grid with the floor kept. rpk's detectors remove the whole bin structure (floor,
+  /// walls, rims) themselves inside their timer; without the floor they could not tell a bin is there.
+  PointCloud voxelled;
   Vector3f sensor = Vector3f::Zero();
   std::map<std::string, std::vector<Instance>> instances;  // by model name
 };
@@ -113,17 +116,21 @@ struct Run {
   double fitness = -1.0;   // milk: fraction of model points within the gate of a scene point
   int detections = 0, correct_detections = 0, visible = 0, found = 0;
   std::vector<std::pair<double, double>> det_scores;  // rpk: (score, ADD / D of the nearest instance)
+  std::size_t scene_points = 0, plane_points_removed = 0;  // rpk: after downsampling / bin structure removed
+  std::string stages;  // rpk: seconds per stage (preparation, matching, clustering, refinement, verification)
   bool has_pose = false;
   Isometry3d best = Isometry3d::Identity();
   std::string error;
 };
 
-// Common preprocessing: finite points, voxel grid, dominant plane removed when it is large.
-PointCloud prepare(const PointCloud& raw, double voxel, std::uint64_t seed) {
+// Common preprocessing: finite points, voxel grid, dominant plane removed when it is large. `voxelled`,
+// when given, receives the cloud before the plane removal.
+PointCloud prepare(const PointCloud& raw, double voxel, std::uint64_t seed, PointCloud* voxelled = nullptr) {
   VoxelDownsampleSettings vs;
   vs.voxel_size = float(voxel);
   PointCloud c;
   c.positions = voxel_downsample(remove_non_finite(raw), vs).cloud.positions;
+  if (voxelled) *voxelled = c;
   if (c.size() < 10) return c;
   Rng rng(seed);
   const float gate = float(voxel);
@@ -273,20 +280,27 @@ Run run_rpk(const std::string& method, const ModelData& m, const SceneCase& sc, 
   Run run;
   run.method = method;
   DetectResult r;
+  const PointCloud& scene = sc.voxelled.empty() ? sc.prepared : sc.voxelled;
   const double t0 = now();
   if (method == "ppf" || method == "ppf_hv") {
     PpfDetectSettings s;
     s.verify_hypotheses = method == "ppf_hv";
     s.sensor_position = sc.sensor;
     s.parallel.num_threads = threads;
-    r = detect_ppf(sc.prepared, {m.ppf}, s);
+    r = detect_ppf(scene, {m.ppf}, s);
   } else {
     DetectSettings s;
     s.sensor_position = sc.sensor;
     s.parallel.num_threads = threads;
-    r = detect_vector_pairs(sc.prepared, {m.vp}, s);
+    r = detect_vector_pairs(scene, {m.vp}, s);
   }
   run.seconds = now() - t0;
+  run.scene_points = r.scene_points;
+  run.plane_points_removed = r.plane_points_removed;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "hits %zu prep %.3f match %.3f clust %.3f refine %.3f verify %.3f", r.matches, r.preparation_seconds, r.matching_seconds,
+                r.clustering_seconds, r.refinement_seconds, r.verification_seconds);
+  run.stages = buf;
   std::vector<Isometry3d> poses;
   for (const auto& d : r.detections) poses.push_back(d.T_scene_model);
   score(m, sc, poses, true, run);
@@ -481,7 +495,7 @@ int main(int argc, char** argv) {
       SceneCase sc;
       sc.dataset = "bins";
       sc.name = "seed" + std::to_string(bs.seed);
-      sc.prepared = prepare(bin.scan.cloud, 0.025 * dmin, bs.seed);
+      sc.prepared = prepare(bin.scan.cloud, 0.025 * dmin, bs.seed, &sc.voxelled);
       sc.sensor = bin.T_scene_scanner.translation().cast<float>();
       for (const auto& p : bin.parts) sc.instances[p.type].push_back({p.T_scene_model, p.visibility});
       scenes.push_back(std::move(sc));
@@ -523,7 +537,8 @@ int main(int argc, char** argv) {
             << "\",\"method\":\"" << meth << "\",\"threads\":" << threads << ",\"seconds\":" << run.seconds
             << ",\"top1_correct\":" << (run.top1_correct ? "true" : "false") << ",\"top1_add_over_d\":" << run.top1_add
             << ",\"detections\":" << run.detections << ",\"correct_detections\":" << run.correct_detections
-            << ",\"fitness\":" << run.fitness << ",\"visible\":" << run.visible << ",\"found\":" << run.found << ",\"error\":\"" << run.error << "\",\"det\":[";
+            << ",\"fitness\":" << run.fitness << ",\"visible\":" << run.visible << ",\"found\":" << run.found << ",\"scene_points\":" << run.scene_points
+            << ",\"plane_points_removed\":" << run.plane_points_removed << ",\"error\":\"" << run.error << "\",\"det\":[";
         for (std::size_t k = 0; k < run.det_scores.size(); ++k)
           out << (k ? "," : "") << "[" << run.det_scores[k].first << "," << run.det_scores[k].second << "]";
         out << "]}\n";
@@ -539,9 +554,9 @@ int main(int argc, char** argv) {
         a.dets += run.detections;
         a.correct += run.correct_detections;
         a.seconds += run.seconds;
-        std::fprintf(stderr, "%-6s %-32s %-10s %-7s %7.3f s  top1 %s  ADD/D %.3f  found %d/%d  fit %.2f %s\n", sc.dataset.c_str(),
+        std::fprintf(stderr, "%-6s %-32s %-10s %-7s %7.3f s  top1 %s  ADD/D %.3f  found %d/%d  fit %.2f  pts %zu (-%zu) %s %s\n", sc.dataset.c_str(),
                      sc.name.c_str(), mname.c_str(), meth.c_str(), run.seconds, run.top1_correct ? "ok " : "no ", run.top1_add,
-                     run.found, run.visible, run.fitness, run.error.c_str());
+                     run.found, run.visible, run.fitness, run.scene_points, run.plane_points_removed, run.stages.c_str(), run.error.c_str());
       }
     }
   }

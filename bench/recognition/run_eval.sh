@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Recognition benchmark on simulated bins: recognition rate (ADD / ADD-S < 10 % of the diameter) over
 # visible instances, precision, time per scene per model, and the recognition-vs-occlusion plot.
-# Usage: bench/recognition/run_eval.sh BUILD_DIR [SCENES] [TYPES] [PRESET] [METHOD: vp | ppf]
+# Usage: bench/recognition/run_eval.sh BUILD_DIR [SCENES] [TYPES] [PRESET] [METHOD: vp | ppf | grf | auto]
 set -euo pipefail
 build=${1:?usage: run_eval.sh BUILD_DIR [SCENES] [TYPES] [PRESET] [METHOD]}
 scenes=${2:-10}

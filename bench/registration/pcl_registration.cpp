@@ -111,11 +111,15 @@ int main(int argc, char** argv) {
   for (const auto& pair : pairs) {
     const CloudN::Ptr src = load(pair["source"]);
     const CloudN::Ptr tgt = load(pair["target"]);
-    if (pair["kind"] == "local") {
+    // local_large: the room views at the 10k / 100k / 1M scales, point-to-plane and GICP only, method
+    // names with "@scale" as the rpk and Open3D drivers write them.
+    const bool large = pair["kind"] == "local_large";
+    if (pair["kind"] == "local" || large) {
       const double d = pair["max_distance"].get<double>();
       const Eigen::Matrix4f init = from16(pair["init"]).cast<float>();
+      const std::string suffix = large ? "@" + pair["scale"].get<std::string>() : "";
       CloudN aligned;
-      {
+      if (!large) {
         const double t = now();
         pcl::IterativeClosestPoint<PointN, PointN> icp;
         set_icp_criteria(icp, d);
@@ -131,7 +135,7 @@ int main(int argc, char** argv) {
         icp.setInputSource(src);
         icp.setInputTarget(tgt);
         icp.align(aligned, init);
-        emit(pair, "point_to_plane", now() - t, icp.getFinalTransformation().cast<double>(), icp.getFitnessScore(d), src->size());
+        emit(pair, "point_to_plane" + suffix, now() - t, icp.getFinalTransformation().cast<double>(), icp.getFitnessScore(d), src->size());
       }
       {
         CloudXYZ::Ptr s(new CloudXYZ), g(new CloudXYZ);
@@ -145,7 +149,7 @@ int main(int argc, char** argv) {
         gicp.setInputSource(s);
         gicp.setInputTarget(g);
         gicp.align(a, init);
-        emit(pair, "gicp", now() - t, gicp.getFinalTransformation().cast<double>(), gicp.getFitnessScore(d), src->size());
+        emit(pair, "gicp" + suffix, now() - t, gicp.getFinalTransformation().cast<double>(), gicp.getFitnessScore(d), src->size());
       }
     } else if (pair["kind"] == "global") {  // (PCL has no coloured ICP: coloured pairs are skipped)
       const double v = pair["voxel"].get<double>();

@@ -1,5 +1,6 @@
 // FPFH descriptors (Rusu, Blodow & Beetz 2009); see fpfh.hpp. Two parallel passes over one batched
-// radius search: SPFH per point, then the weighted neighbourhood sum.
+// radius search: SPFH per point, then the weighted neighbourhood sum. The SPFH theta bin takes its angle
+// from a float polynomial atan2 (Abramowitz & Stegun 4.4.49), as accurate as atan2f and ~2x cheaper.
 #include "rpk/features/fpfh.hpp"
 
 #include <algorithm>
@@ -22,8 +23,16 @@ int bin_of(float value, float lo, float hi) {
 }
 }  // namespace
 
-bool point_pair_features(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eigen::Vector3f& p2,
-                         const Eigen::Vector3f& n2, Eigen::Vector4f& f) {
+namespace {
+
+/// The Darboux-frame quantities of a pair, Eq. (1)-(2): theta = atan2(theta_y, theta_x), alpha, phi,
+/// distance. The source is the point whose normal is closer to the connecting line.
+struct DarbouxPair {
+  float theta_y, theta_x, alpha, phi, distance;
+};
+
+inline bool darboux_pair(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eigen::Vector3f& p2,
+                         const Eigen::Vector3f& n2, DarbouxPair& out) {
   Eigen::Vector3f d = p2 - p1;
   const float dist = d.norm();
   if (!(dist > 0.0f)) return false;
@@ -40,10 +49,46 @@ bool point_pair_features(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, c
   v /= vn;
   const Eigen::Vector3f w = u.cross(v);
   // Eq. (2): alpha = v . n_t, phi = u . line, theta = atan2(w . n_t, u . n_t).
-  f[0] = std::atan2(w.dot(nt), u.dot(nt));
-  f[1] = v.dot(nt);
-  f[2] = u.dot(line);
-  f[3] = dist;
+  out = {w.dot(nt), u.dot(nt), v.dot(nt), u.dot(line), dist};
+  return true;
+}
+
+/// atan(z) for |z| <= 1 by the degree-17 odd polynomial of Abramowitz & Stegun 4.4.49 (|error| <= 2e-8
+/// in exact arithmetic; ~3e-7 rad evaluated in float, the accuracy of atan2f itself), and the quadrant
+/// logic of atan2. Only used to pick a theta bin: glibc's atan2f was ~15 % of the FPFH time.
+inline float atan_unit(float z) {
+  const float z2 = z * z;
+  float p = 0.0028662257f;
+  p = p * z2 - 0.0161657367f;
+  p = p * z2 + 0.0429096138f;
+  p = p * z2 - 0.0752896400f;
+  p = p * z2 + 0.1065626393f;
+  p = p * z2 - 0.1420889944f;
+  p = p * z2 + 0.1999355085f;
+  p = p * z2 - 0.3333314528f;
+  return z + z * z2 * p;
+}
+
+inline float fast_atan2(float y, float x) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float hi = std::max(ax, ay), lo = std::min(ax, ay);
+  if (!(hi > 0.0f)) return 0.0f;
+  float a = atan_unit(lo / hi);
+  if (ay > ax) a = 0.5f * kPi - a;
+  if (x < 0.0f) a = kPi - a;
+  return y < 0.0f ? -a : a;
+}
+
+}  // namespace
+
+bool point_pair_features(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eigen::Vector3f& p2,
+                         const Eigen::Vector3f& n2, Eigen::Vector4f& f) {
+  DarbouxPair q;
+  if (!darboux_pair(p1, n1, p2, n2, q)) return false;
+  f[0] = std::atan2(q.theta_y, q.theta_x);
+  f[1] = q.alpha;
+  f[2] = q.phi;
+  f[3] = q.distance;
   return true;
 }
 
@@ -71,7 +116,7 @@ FpfhResult compute_fpfh(const PointCloud& cloud, const KdTree& tree, const FpfhS
   parallel_for(
       n,
       [&](std::size_t b, std::size_t e) {
-        Eigen::Vector4f f;
+        DarbouxPair f;
         for (std::size_t i = b; i < e; ++i) {
           FpfhDescriptor h{};
           int count = 0;
@@ -81,10 +126,10 @@ FpfhResult compute_fpfh(const PointCloud& cloud, const KdTree& tree, const FpfhS
             for (std::size_t k = nb.offsets[i]; k < nb.offsets[i + 1]; ++k) {
               const std::uint32_t j = nb.indices[k];
               if (j == i || !cloud.normals[j].allFinite()) continue;
-              if (!point_pair_features(pi, ni, cloud.positions[j], cloud.normals[j], f)) continue;
-              h[std::size_t(bin_of(f[0], -kPi, kPi))] += 1.0f;
-              h[std::size_t(kBins + bin_of(f[1], -1.0f, 1.0f))] += 1.0f;
-              h[std::size_t(2 * kBins + bin_of(f[2], -1.0f, 1.0f))] += 1.0f;
+              if (!darboux_pair(pi, ni, cloud.positions[j], cloud.normals[j], f)) continue;
+              h[std::size_t(bin_of(fast_atan2(f.theta_y, f.theta_x), -kPi, kPi))] += 1.0f;
+              h[std::size_t(kBins + bin_of(f.alpha, -1.0f, 1.0f))] += 1.0f;
+              h[std::size_t(2 * kBins + bin_of(f.phi, -1.0f, 1.0f))] += 1.0f;
               ++count;
             }
           }

@@ -5,6 +5,7 @@ rpk_add_module(recognition
     vector_pair_training.cpp
     vector_pair_model_file.cpp
     vector_pair_detector.cpp
+    vector_pair_vote_clustering.cpp
     pose_error.cpp
     internal/pose_clustering.cpp
     internal/bin_structure.cpp
@@ -15,6 +16,7 @@ rpk_add_module(recognition
     bin_evaluation.cpp
     ppf_feature.cpp
     ppf_training.cpp
+    ppf_model_file.cpp
     ppf_detector.cpp
     grf_dominant_normals.cpp grf_patches.cpp grf_training.cpp grf_detector.cpp grf_switching.cpp
   PUBLIC_DEPS rpk_core rpk_search rpk_features rpk_registration rpk_sim)

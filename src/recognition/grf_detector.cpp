@@ -3,9 +3,11 @@
 // face, edge-direction pair, in-plane flip) aligns the two global reference frames
 // F = [u, n x u, n]: R = F_scene F_model^T, the plane offsets give the translation along the normal and
 // the patch's extent along u and n x u (end-aligned or centred) the in-plane translation. The votes are
-// clustered, refined by ICP and selected with the code shared with the vector-pair and PPF detectors.
+// clustered (rotated copies of a symmetric part dropped as duplicates), refined by ICP and selected with the
+// code shared with the vector-pair and PPF detectors (poses reaching below the bin floor dropped first).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include "internal/scene_preparation.hpp"
 #include "internal/bin_structure.hpp"
@@ -111,7 +113,15 @@ std::vector<internal::PoseVote> align_frames(const GrfModel& m, const std::vecto
             bool fits = true;
             for (int a = 0; a < 2; ++a) {
               const double slen = fs.hi[a] - fs.lo[a];
-              if (slen > (1.0 + s.extent_tolerance) * mlen[a] + slack) fits = false;  // patch larger than the face
+              if (slen > (1.0 + s.extent_tolerance) * mlen[a] + slack) {
+                // Longer than the face: not that face, unless coplanar faces of parts lying side by side
+                // (touching flanges) merged into one patch (larger than the face too), whose two ends are then the
+                // parts' true edges.
+                if (slen > s.merged_extent * mlen[a] + slack || p.area < (1.0 + s.extent_tolerance) * f.area) fits = false;
+                shifts[a].push_back(fs.lo[a] - fm.lo[a]);
+                shifts[a].push_back(fs.hi[a] - fm.hi[a]);
+                continue;
+              }
               shifts[a].push_back(0.5 * (fs.lo[a] + fs.hi[a]) - 0.5 * (fm.lo[a] + fm.hi[a]));
               if (slen < s.full_extent * mlen[a]) {  // partly occluded: one of its ends is a true edge
                 shifts[a].push_back(fs.lo[a] - fm.lo[a]);
@@ -135,6 +145,56 @@ std::vector<internal::PoseVote> align_frames(const GrfModel& m, const std::vecto
     }
   }
   return votes;
+}
+
+// Clusters by weight (heaviest first) without those that put the model's surface where a heavier kept one
+// already does: every probe point under pose B within `tolerance` of the model surface under pose A. A
+// rotationally symmetric part (the flange: 6 bolt holes, both faces alike) otherwise fills every hypothesis
+// slot with rotated copies of its most visible instances and the others get none. The largest distance,
+// not the mean (ADD-S): an L-bracket with its legs swapped lies mostly on the true surface (ADD-S 0.06 D)
+// but its longer leg's end sticks out by 15 mm, and it must stay a hypothesis of its own.
+std::vector<internal::PoseCluster> without_symmetric_duplicates(const std::vector<internal::PoseCluster>& clusters,
+                                                                const PointCloud& model, const Isometry3d& T_centroid_model,
+                                                                double tolerance, int max_keep) {
+  std::vector<internal::PoseCluster> kept;
+  if (model.empty()) return kept;
+  const KdTree tree(model.positions);
+  std::vector<Eigen::Vector3d> probe;
+  const std::size_t stride = std::max<std::size_t>(1, model.size() / 64);
+  for (std::size_t i = 0; i < model.size(); i += stride) probe.push_back(model.positions[i].cast<double>());
+  std::vector<Isometry3d> kept_inverse;
+  for (const auto& c : clusters) {
+    const Isometry3d T = c.T_scene_model * T_centroid_model;
+    bool duplicate = false;
+    for (std::size_t k = 0; k < kept.size() && !duplicate; ++k) {
+      // (Coinciding surfaces have nearby centroids; 5 x the tolerance is a loose, cheap first test.)
+      if ((kept[k].T_scene_model.translation() - c.T_scene_model.translation()).norm() > 5.0 * tolerance) continue;
+      const Isometry3d T_a_b = kept_inverse[k] * T;
+      const float tolerance2 = float(tolerance * tolerance);
+      Neighbor nb;
+      duplicate = true;
+      for (std::size_t i = 0; i < probe.size() && duplicate; ++i)
+        duplicate = tree.nearest((T_a_b * probe[i]).cast<float>(), nb) && nb.squared_distance <= tolerance2;
+    }
+    if (duplicate) continue;
+    kept.push_back(c);
+    kept_inverse.push_back(T.inverse());
+    if (int(kept.size()) >= max_keep) break;
+  }
+  return kept;
+}
+
+// Median distance to the nearest other point over about 500 evenly strided points.
+float median_neighbor_distance(const PointCloud& cloud, const KdTree& tree) {
+  std::vector<float> d;
+  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / 500);
+  for (std::size_t i = 0; i < cloud.size(); i += stride) {
+    const auto k = tree.knn(cloud.positions[i], 2);
+    if (k.size() == 2) d.push_back(std::sqrt(k[1].squared_distance));
+  }
+  if (d.empty()) return 0.0f;
+  std::nth_element(d.begin(), d.begin() + long(d.size() / 2), d.end());
+  return d[d.size() / 2];
 }
 
 }  // namespace
@@ -161,8 +221,9 @@ DetectResult detect_grf(const PointCloud& scene_in, const std::vector<GrfModel>&
   vs.num_threads = s.parallel.num_threads;
   PointCloud scene;
   scene.positions = voxel_downsample(finite, vs).cloud.positions;
+  Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
   if (s.remove_dominant_plane) {
-    result.plane_points_removed = internal::remove_bin_structure_from(scene, s, vs.voxel_size, dmax);
+    result.plane_points_removed = internal::remove_bin_structure_from(scene, s, vs.voxel_size, dmax, &floor);
   }
   internal::estimate_scene_normals(scene, s.normal_neighbors, s.sensor_position, true, s.parallel.num_threads);
   if (scene.size() < 10) {
@@ -173,7 +234,9 @@ DetectResult detect_grf(const PointCloud& scene_in, const std::vector<GrfModel>&
   result.scene_points = scene.size();
   const KdTree tree = build_kd_tree(scene);
   PlanarPatchSettings ps = s.patches;
-  ps.spacing = vs.voxel_size;
+  // Patch growing, boundary and area work in point spacings: the voxel, or the scan's own spacing where it is
+  // sparser (a small model, the hex nut, sets a voxel finer than the scan; links of 2 voxels then split faces).
+  ps.spacing = std::max(vs.voxel_size, median_neighbor_distance(scene, tree));
   const std::vector<PlanarPatch> patches = extract_planar_patches(scene, tree, ps);
   result.reference_points = patches.size();
   if (patches.empty()) {
@@ -198,7 +261,7 @@ DetectResult detect_grf(const PointCloud& scene_in, const std::vector<GrfModel>&
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
     const GrfModel& m = models[mi];
     std::size_t pairs = 0;
-    std::vector<internal::PoseVote> votes = align_frames(m, patches, scene, s, vs.voxel_size, pairs);
+    std::vector<internal::PoseVote> votes = align_frames(m, patches, scene, s, ps.spacing, pairs);
     result.triplets += pairs;
     result.matches += votes.size();
     // Cluster poses of the model centroid (so rotation differences do not spread translations).
@@ -207,8 +270,9 @@ DetectResult detect_grf(const PointCloud& scene_in, const std::vector<GrfModel>&
     internal::PoseClusteringSettings cs;
     cs.translation_cell = s.cluster_translation * m.diameter;
     cs.rotation_radius = s.cluster_rotation;
-    cs.max_clusters = s.max_hypotheses;
-    std::vector<internal::PoseCluster> clusters = internal::cluster_poses(votes, cs);
+    cs.max_clusters = 4 * s.max_hypotheses;
+    const std::vector<internal::PoseCluster> clusters = without_symmetric_duplicates(
+        internal::cluster_poses(votes, cs), m.cloud, to_centroid.inverse(), s.duplicate_distance * m.diameter, s.max_hypotheses);
     std::vector<internal::Hypothesis> hypotheses;
     for (const auto& c : clusters) hypotheses.push_back({c.T_scene_model * to_centroid.inverse(), c.votes});
     internal::RefinementSettings rs = refinement;
@@ -216,7 +280,12 @@ DetectResult detect_grf(const PointCloud& scene_in, const std::vector<GrfModel>&
     for (auto& d : internal::refine_hypotheses(m.cloud, m.name, int(mi), hypotheses, scoring_scene, rs, s.parallel.num_threads))
       candidates.push_back(std::move(d));
   }
-  internal::select_detections(scene, std::move(candidates), internal::selection_models(models), internal::selection_settings(s), result);
+  // A plate's face explains the scene equally well from either side of it: the pose turned over onto the
+  // visible face puts the other leg into the floor, which only the floor can rule out.
+  internal::SelectionSettings selection = internal::selection_settings(s);
+  selection.floor = floor;
+  selection.floor_penetration = s.floor_penetration;
+  internal::select_detections(scene, std::move(candidates), internal::selection_models(models), selection, result);
   internal::set_result_message(result, "no planar patch matched any model face", "no pose hypothesis passed the support score");
   result.seconds = timer.seconds();
   return result;

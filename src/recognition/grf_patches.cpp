@@ -85,7 +85,8 @@ std::vector<PlanarPatch> extract_planar_patches(const PointCloud& cloud, const K
   const std::size_t n = cloud.size();
   const float cos_angle = float(std::cos(s.normal_angle));
   const float plane_gate = float(s.plane_distance) * s.spacing;
-  const float link2 = (3.0f * s.spacing) * (3.0f * s.spacing);
+  const float link = float(s.link_distance) * s.spacing;
+  const float link2 = link * link;
   // Seeds: flattest points first (PCA surface variation when present), ties in index order.
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);

@@ -2,6 +2,7 @@
 // Table 3.2): both detectors on one scene, detections merged (see grf_switching.hpp).
 #include <algorithm>
 #include <numeric>
+#include "internal/bin_structure.hpp"
 #include "internal/detection_selection.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/core/timer.hpp"
@@ -60,7 +61,13 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
     GrfDetectSettings g = s.grf;
     g.sensor_position = s.sensor_position;
     g.parallel.num_threads = s.num_threads;
-    if (joint) g.verify_hypotheses = false;
+    // Joint verification also does the non-maximum suppression: a detector's own NMS ranks by score x
+    // support, which prefers a bracket turned end for end (its base face alone, fewer facing points) over
+    // the true pose 0.34 D away, and drops the true pose before verification can compare the two.
+    if (joint) {
+      g.verify_hypotheses = false;
+      g.nms_distance = 0.0;
+    }
     parts.push_back(detect_grf(scene, models.grf, g));
     offsets.push_back(0);
   }
@@ -68,7 +75,10 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
     DetectSettings v = s.vector_pairs;
     v.sensor_position = s.sensor_position;
     v.parallel.num_threads = s.num_threads;
-    if (joint) v.verify_hypotheses = false;
+    if (joint) {
+      v.verify_hypotheses = false;
+      v.nms_distance = 0.0;
+    }
     parts.push_back(detect_vector_pairs(scene, models.vector_pairs, v));
     offsets.push_back(int(models.grf.size()));
   }
@@ -93,10 +103,20 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   for (std::size_t i = 0; i < cloud.size(); ++i)
     if (cloud.normals[i].allFinite()) valid.push_back(i);
   cloud = select(cloud, valid);
+  // The bin floor of the verification scene (physically impossible poses below it are rejected).
+  double dmax = 0.0;
+  for (const auto& m : models.grf) dmax = std::max(dmax, m.diameter);
+  for (const auto& m : models.vector_pairs) dmax = std::max(dmax, m.diameter);
+  GrfDetectSettings floor_settings = s.grf;
+  floor_settings.sensor_position = s.sensor_position;
+  const internal::BinStructureResult bin =
+      internal::remove_bin_structure(cloud, internal::bin_structure_settings_from(floor_settings, vs.voxel_size, dmax));
   std::vector<internal::SelectionModel> selection = internal::selection_models(models.grf);
   for (const auto& m : internal::selection_models(models.vector_pairs)) selection.push_back(m);
   internal::SelectionSettings ss = internal::selection_settings(s.grf);
   ss.sensor_position = s.sensor_position;
+  ss.floor = bin.floor;
+  ss.floor_penetration = s.grf.floor_penetration;
   DetectResult out = merged;
   out.detections.clear();
   out.pick_order.clear();

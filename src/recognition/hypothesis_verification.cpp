@@ -5,6 +5,11 @@
 // where k_px is how many chosen hypotheses explain scene pixel px and s(0) = 0, s(k) = 2 - k (a pixel
 // explained once counts +1, each further explanation -1), v_i the visible pixels of hypothesis i.
 // Greedy start, then simulated annealing over single toggles with a fixed seed; the best subset is kept.
+// Physical constraint of the bin: with the floor known, a candidate whose model reaches more than
+// floor_penetration x its diameter below the floor cannot be a resting part and is not eligible. The
+// rendered-depth test cannot see this: the sunk leg of a bracket turned over onto its visible face is
+// hidden behind that face (occluded, no evidence), while the face itself explains the scene as well as the
+// true pose does.
 #include "rpk/recognition/hypothesis_verification.hpp"
 
 #include <algorithm>
@@ -130,6 +135,16 @@ std::vector<Sphere> inner_spheres(const PointCloud& model, int count) {
 
 }  // namespace
 
+double depth_below_plane(const PointCloud& model, const Isometry3d& T_scene_model, const Eigen::Vector4f& plane) {
+  if (!plane.allFinite()) return 0.0;
+  const Eigen::Matrix3f R = T_scene_model.linear().cast<float>();
+  const Vector3f t = T_scene_model.translation().cast<float>();
+  const Vector3f n = plane.head<3>();
+  float deepest = 0.0f;
+  for (const auto& p : model.positions) deepest = std::max(deepest, -(n.dot(R * p + t) + plane.w()));
+  return double(deepest);
+}
+
 HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const std::vector<Detection>& cands,
                                                const std::vector<PointCloud>& model_clouds,
                                                const HypothesisVerificationSettings& s) {
@@ -150,6 +165,7 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
   out.explained_pixels.assign(n, 0);
   out.conflict_pixels.assign(n, 0);
   out.visible_pixels.assign(n, 0);
+  out.floor_depth.assign(n, 0.0);
   if (n == 0) {
     out.seconds = timer.seconds();
     return out;
@@ -233,10 +249,20 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
   // Subset optimization with incremental cost.
   std::vector<char> eligible(n, 0);
   double mean_visible = 0.0;
+  std::vector<double> diameters(model_clouds.size(), -1.0);
   for (std::size_t i = 0; i < n; ++i) {
     eligible[i] = out.visible_pixels[i] > 0 &&
                   double(out.explained_pixels[i]) >= s.min_explained_fraction * double(out.visible_pixels[i]) &&
                   out.explained_pixels[i] > 0;
+    if (s.floor.allFinite()) {
+      const std::size_t mi = std::size_t(cands[i].model_index);
+      if (diameters[mi] < 0.0) diameters[mi] = bounding_box(model_clouds[mi]).diagonal();
+      out.floor_depth[i] = depth_below_plane(model_clouds[mi], cands[i].T_scene_model, s.floor);
+      if (out.floor_depth[i] > s.floor_penetration * diameters[mi]) {
+        eligible[i] = 0;
+        ++out.below_floor;
+      }
+    }
     mean_visible += out.visible_pixels[i];
   }
   mean_visible = std::max(1.0, mean_visible / double(n));

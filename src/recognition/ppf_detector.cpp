@@ -139,7 +139,7 @@ DetectResult detect_ppf(const PointCloud& scene_in, const std::vector<PpfModel>&
   scene.positions = voxel_downsample(finite, vs).cloud.positions;
   if (s.remove_dominant_plane) {
     // Bin structure (floor, walls) as in the vector-pair detector: large connected planar regions.
-    result.plane_points_removed = internal::remove_bin_structure_from(scene, s, vs.voxel_size, dmax);
+    result.plane_points_removed = internal::remove_bin_structure_if_binned(scene, s, vs.voxel_size, dmax);
   }
   if (scene.size() < 10) {
     result.message = "no detections: scene has too few points near any model (after downsampling and floor removal)";
@@ -163,8 +163,10 @@ DetectResult detect_ppf(const PointCloud& scene_in, const std::vector<PpfModel>&
   refinement.icp.distance_shrink_factor = 0.85;
   refinement.icp.min_correspondence_distance = 1.5 * vs.voxel_size;
 
+  result.preparation_seconds = timer.seconds();
   std::vector<Detection> candidates;
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
+    Timer stage;
     const PpfModel& m = models[mi];
     // Scene sampled at the model's tau_d (Sec. 3.3), normals averaged from the verification cloud.
     VoxelDownsampleSettings ms;
@@ -191,6 +193,8 @@ DetectResult detect_ppf(const PointCloud& scene_in, const std::vector<PpfModel>&
     std::size_t hits = 0;
     std::vector<internal::PoseVote> votes = vote(m, samples, sample_tree, refs, s, hits);
     result.matches += hits;
+    result.matching_seconds += stage.seconds();
+    stage = Timer();
     // Cluster poses of the model centroid (so rotation differences do not spread translations).
     const Isometry3d to_centroid(Eigen::Translation3d(m.centroid.cast<double>()));
     for (auto& v : votes) v.T_scene_model = v.T_scene_model * to_centroid;
@@ -200,6 +204,8 @@ DetectResult detect_ppf(const PointCloud& scene_in, const std::vector<PpfModel>&
     cs.max_clusters = s.max_hypotheses;
     std::vector<internal::PoseCluster> clusters = internal::cluster_poses(votes, cs);
     for (auto& c : clusters) c.T_scene_model = c.T_scene_model * to_centroid.inverse();
+    result.clustering_seconds += stage.seconds();
+    stage = Timer();
 
     internal::RefinementSettings rs = refinement;
     rs.icp.max_correspondence_distance = std::max(0.1 * m.diameter, 3.0 * vs.voxel_size);
@@ -207,6 +213,7 @@ DetectResult detect_ppf(const PointCloud& scene_in, const std::vector<PpfModel>&
     for (const auto& c : clusters) hypotheses.push_back({c.T_scene_model, int(c.weight)});
     for (auto& d : internal::refine_hypotheses(m.cloud, m.name, int(mi), hypotheses, scoring_scene, rs, s.parallel.num_threads))
       candidates.push_back(std::move(d));
+    result.refinement_seconds += stage.seconds();
   }
 
   // Optional hypothesis verification (thesis seed 003, chapter 5) over all models' candidates, NMS, pick list.

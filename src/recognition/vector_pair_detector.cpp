@@ -17,6 +17,7 @@
 #include "internal/pose_clustering.hpp"
 #include "internal/sphere_shell.hpp"
 #include "internal/strided_indices.hpp"
+#include "vector_pair_vote_clustering.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/core/random.hpp"
 #include "rpk/core/timer.hpp"
@@ -101,7 +102,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   if (s.remove_dominant_plane && scene.size() >= 10) {
     // Bin structure: the floor plane, planar regions reaching the scene outline (rims) and walls touching
     // them; parts lying flat are kept whatever their size (internal/bin_structure.hpp).
-    result.plane_points_removed = internal::remove_bin_structure_from(scene, s, vs.voxel_size, dmax);
+    result.plane_points_removed = internal::remove_bin_structure_if_binned(scene, s, vs.voxel_size, dmax);
   }
   if (scene.size() < 10) {
     result.message = "no detections: scene has too few points after downsampling";
@@ -141,8 +142,10 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   refinement.keep_initial_if_better = true;
   refinement.initial_support_fraction = s.initial_support_fraction;
 
+  result.preparation_seconds = timer.seconds();
   std::vector<Detection> candidates;
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
+    Timer stage;
     const VectorPairModel& m = models[mi];
     const auto hash = build_hash(m, s.max_bucket, s.max_occurrence);
     std::vector<Isometry3d> model_frames(m.pairs.size(), Isometry3d::Identity());
@@ -165,8 +168,9 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
           for (std::size_t r = b; r < e; ++r) {
             const std::size_t ip = refs[r];
             const Vector3f P = scene.positions[ip];
-            const auto q1 = internal::sphere_shell(tree, P, m.l1, tol, nb, &valid);
-            const auto q2 = internal::sphere_shell(tree, P, m.l2, tol, nb, &valid);
+            // One radius search for both shells (the neighbours come sorted, so each shell keeps the order
+            // its own search would give).
+            const auto [q1, q2] = internal::sphere_shells(tree, P, m.l1, m.l2, tol, nb, &valid);
             const float cos_lo = float(std::cos(std::min(3.14159265, m.theta + m.theta_tolerance)));
             const float cos_hi = float(std::cos(std::max(0.0, m.theta - m.theta_tolerance)));
             std::vector<Vector3f> q2dir(q2.size());
@@ -236,11 +240,13 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
         }
     per_ref.clear();
     per_ref.shrink_to_fit();
+    result.matching_seconds += stage.seconds();
+    stage = Timer();
     internal::PoseClusteringSettings pcs;
     pcs.translation_cell = cell;
     pcs.rotation_radius = s.rotation_cluster;
     pcs.max_clusters = s.max_hypotheses * 4;
-    std::vector<internal::PoseCluster> all_clusters = internal::cluster_poses(votes, pcs);
+    std::vector<internal::PoseCluster> all_clusters = internal::cluster_poses_indexed(votes, pcs, s.parallel.num_threads);
     // At most a few rotations per location: a rotationally symmetric part otherwise fills every slot
     // with rotated copies of itself and hides the other instances.
     std::vector<internal::PoseCluster> clusters;
@@ -254,6 +260,8 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
     }
     const Isometry3d T_centroid_model = Isometry3d(Eigen::Translation3d(-c_model));
     for (auto& c : clusters) c.T_scene_model = c.T_scene_model * T_centroid_model;
+    result.clustering_seconds += stage.seconds();
+    stage = Timer();
 
     // Verify: score, ICP on the facing model points, re-score.
     std::vector<internal::Hypothesis> hypotheses;
@@ -266,6 +274,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
     model_refinement.icp.min_correspondence_distance = 3.0 * vs.voxel_size;
     for (auto& d : internal::refine_hypotheses(m.cloud, m.name, int(mi), hypotheses, scoring_scene, model_refinement, s.parallel.num_threads))
       candidates.push_back(std::move(d));
+    result.refinement_seconds += stage.seconds();
   }
 
   // Hypothesis verification (chapter 5) over all models' candidates, then NMS as a safety net, pick list.

@@ -3,6 +3,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include "internal/model_file_io.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/io/atomic_file.hpp"
 #include "rpk/recognition/vector_pair_model.hpp"
@@ -13,41 +14,8 @@ namespace {
 constexpr char kMagic[4] = {'R', 'P', 'K', 'M'};
 constexpr std::uint32_t kEndMarker = 0x454e444dU;  // "MDNE"
 
-template <class T>
-void put(std::ostream& os, const T& v) { os.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
-void put_vec(std::ostream& os, const Vector3f& v) { for (int i = 0; i < 3; ++i) put(os, v[i]); }
-
-class Reader {
- public:
-  Reader(std::string data, std::filesystem::path path) : data_(std::move(data)), path_(std::move(path)) {}
-  template <class T>
-  T get(const char* field) {
-    if (pos_ + sizeof(T) > data_.size())
-      throw ParseError(path_, 0, "truncated model file: reading '" + std::string(field) + "' at byte " + std::to_string(pos_));
-    T v;
-    std::memcpy(&v, data_.data() + pos_, sizeof(T));
-    pos_ += sizeof(T);
-    return v;
-  }
-  Vector3f vec(const char* field) {
-    Vector3f v;
-    for (int i = 0; i < 3; ++i) v[i] = get<float>(field);
-    return v;
-  }
-  std::uint64_t count(const char* field, std::uint64_t item_bytes) {
-    const auto n = get<std::uint64_t>(field);
-    if (item_bytes > 0 && n > (data_.size() - pos_) / item_bytes)
-      throw ParseError(path_, 0, "corrupt model file: count of '" + std::string(field) + "' (" + std::to_string(n) +
-                                     ") exceeds the file size");
-    return n;
-  }
-  std::size_t pos() const { return pos_; }
-  std::size_t size() const { return data_.size(); }
- private:
-  std::string data_;
-  std::filesystem::path path_;
-  std::size_t pos_ = 0;
-};
+using internal::put;
+using internal::put_vec;
 
 }  // namespace
 
@@ -80,12 +48,7 @@ void write_vector_pair_model(const std::filesystem::path& path, const VectorPair
 }
 
 VectorPairModel read_vector_pair_model(const std::filesystem::path& path) {
-  io::require_readable_file(path);
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw IoError(path, "cannot open model file");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  Reader r(ss.str(), path);
+  internal::ModelFileReader r(internal::read_model_file_bytes(path), path);
   char magic[4];
   for (char& c : magic) c = r.get<char>("magic");
   if (std::memcmp(magic, kMagic, 4) != 0) throw ParseError(path, 0, "not an rpk vector-pair model (magic 'RPKM' expected)");
@@ -125,5 +88,18 @@ VectorPairModel read_vector_pair_model(const std::filesystem::path& path) {
     throw ParseError(path, 0, "corrupt model file: bad end marker or trailing bytes");
   return m;
 }
+
+namespace internal {
+
+std::string read_model_file_bytes(const std::filesystem::path& path) {
+  io::require_readable_file(path);
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw IoError(path, "cannot open model file");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace internal
 
 }  // namespace rpk::recognition

@@ -3,17 +3,89 @@
 #include "rpk/registration/fgr.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <Eigen/Cholesky>
 
 #include "rpk/core/error.hpp"
 #include "rpk/core/parallel.hpp"
-#include "rpk/core/random.hpp"
 #include "rpk/core/timer.hpp"
 #include "registration/internal/global_result.hpp"
 
 namespace rpk::registration {
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+/// Index k of draw d in [0, m), from splitmix64(seed, d, k): a counter-based stream without generator
+/// state, so draws can be made in any order and in parallel, and an index is only hashed when needed.
+std::uint64_t draw_index(std::uint64_t key, std::uint64_t k, std::uint64_t m) {
+  return ((splitmix64(key + k * 0xA0761D6478BD642Full) >> 32) * m) >> 32;  // multiply-shift, m < 2^32
+}
+
+/// The key of draw d; seed_key = splitmix64(seed).
+std::uint64_t draw_key(std::uint64_t seed_key, std::uint64_t d) { return seed_key ^ (d * 0xD1B54A32D192ED03ull); }
+
+/// Tuple test of Zhou et al. 2016, Sec. 3.1: draw random triples of correspondences and keep the
+/// members of those whose three edge lengths agree between the clouds within tuple_scale
+/// (tau < |p_i - p_j| / |q_i - q_j| < 1 / tau), until max_tuples pass or max_tuples x 100 draws. Edges
+/// are compared squared (tau^2 |q|^2 < |p|^2 < |q|^2 / tau^2: the same test without square roots).
+/// Draws are tested in parallel in fixed chunks and accepted in draw order, so the kept set is the one
+/// of the sequential loop for any thread count.
+std::vector<std::uint8_t> tuple_test(const PointCloud& source, const PointCloud& target, const std::vector<Correspondence>& corr,
+                                     const FgrSettings& s) {
+  const std::size_t m = corr.size();
+  std::vector<Eigen::Vector3f> ps(m), pt(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    ps[i] = source.positions[corr[i].source];
+    pt[i] = target.positions[corr[i].target];
+  }
+  const float lo = float(s.tuple_scale * s.tuple_scale), hi = float(1.0 / (s.tuple_scale * s.tuple_scale));
+  auto edge_agrees = [&](std::uint64_t a, std::uint64_t b) {
+    const float ds = (ps[a] - ps[b]).squaredNorm(), dt = (pt[a] - pt[b]).squaredNorm();
+    return ds > 0.0f && dt > 0.0f && ds >= lo * dt && ds <= hi * dt;
+  };
+  using Triple = std::array<std::uint32_t, 3>;
+  const std::size_t max_tuples = std::size_t(std::max(1, s.max_tuples));
+  const std::uint64_t draws = std::uint64_t(max_tuples) * 100;
+  const std::uint64_t seed_key = splitmix64(s.seed);
+  constexpr std::uint64_t kChunk = 4096, kChunksPerRound = 8;
+  std::vector<std::uint8_t> keep(m, 0);
+  std::size_t accepted = 0;
+  std::vector<std::vector<Triple>> passed(kChunksPerRound);
+  for (std::uint64_t round_begin = 0; round_begin < draws && accepted < max_tuples; round_begin += kChunk * kChunksPerRound) {
+    parallel_for(
+        kChunksPerRound,
+        [&](std::size_t cb, std::size_t ce) {
+          for (std::size_t c = cb; c < ce; ++c) {
+            passed[c].clear();
+            const std::uint64_t b = std::min(draws, round_begin + c * kChunk), e = std::min(draws, b + kChunk);
+            for (std::uint64_t d = b; d < e; ++d) {
+              // The first edge rejects most draws, so the third index is only drawn after it passes.
+              const std::uint64_t key = draw_key(seed_key, d);
+              const std::uint64_t i0 = draw_index(key, 0, m), i1 = draw_index(key, 1, m);
+              if (i0 == i1 || !edge_agrees(i0, i1)) continue;
+              const std::uint64_t i2 = draw_index(key, 2, m);
+              if (i2 == i0 || i2 == i1 || !edge_agrees(i1, i2) || !edge_agrees(i2, i0)) continue;
+              passed[c].push_back({std::uint32_t(i0), std::uint32_t(i1), std::uint32_t(i2)});
+            }
+          }
+        },
+        {s.num_threads, 1});
+    for (std::size_t c = 0; c < kChunksPerRound && accepted < max_tuples; ++c)
+      for (std::size_t k = 0; k < passed[c].size() && accepted < max_tuples; ++k, ++accepted)
+        for (std::uint32_t i : passed[c][k]) keep[i] = 1;
+  }
+  return keep;
+}
+
+}  // namespace
 
 GlobalRegistrationResult fgr_registration(const PointCloud& source, const PointCloud& target,
                                           const std::vector<Correspondence>& corr_in, const FgrSettings& s) {
@@ -30,28 +102,7 @@ GlobalRegistrationResult fgr_registration(const PointCloud& source, const PointC
   // Tuple test (Sec. 3.1): keep correspondences that appear in a triple with consistent edge lengths.
   std::vector<Correspondence> corr;
   if (s.tuple_test && corr_in.size() >= 3) {
-    Rng rng(s.seed);
-    std::vector<std::uint8_t> keep(corr_in.size(), 0);
-    const std::int64_t m = std::int64_t(corr_in.size());
-    int accepted = 0;
-    const std::int64_t draws = std::int64_t(std::max(1, s.max_tuples)) * 100;
-    auto sp = [&](std::int64_t i) { return source.positions[corr_in[std::size_t(i)].source]; };
-    auto tp = [&](std::int64_t i) { return target.positions[corr_in[std::size_t(i)].target]; };
-    for (std::int64_t d = 0; d < draws && accepted < s.max_tuples; ++d) {
-      const std::int64_t a = rng.uniform_int(0, m - 1), b = rng.uniform_int(0, m - 1), c = rng.uniform_int(0, m - 1);
-      if (a == b || b == c || a == c) continue;
-      bool ok = true;
-      const std::int64_t pairs[3][2] = {{a, b}, {b, c}, {c, a}};
-      for (const auto& p : pairs) {
-        const double ds = (sp(p[0]) - sp(p[1])).norm(), dt = (tp(p[0]) - tp(p[1])).norm();
-        if (!(ds > 0.0 && dt > 0.0)) { ok = false; break; }
-        const double r = ds / dt;
-        if (r < s.tuple_scale || r > 1.0 / s.tuple_scale) { ok = false; break; }
-      }
-      if (!ok) continue;
-      keep[std::size_t(a)] = keep[std::size_t(b)] = keep[std::size_t(c)] = 1;
-      ++accepted;
-    }
+    const std::vector<std::uint8_t> keep = tuple_test(source, target, corr_in, s);
     for (std::size_t i = 0; i < corr_in.size(); ++i)
       if (keep[i]) corr.push_back(corr_in[i]);
   } else {

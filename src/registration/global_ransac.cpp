@@ -1,5 +1,8 @@
 // Correspondence RANSAC with prerejection checkers (see global_ransac.hpp). Hypothesis k draws its sample
 // from splitmix64(seed, k, draw), so batches can be scored in parallel and reduced in a fixed order.
+// Scoring counts the correspondences within the gate in float lanes over a padded structure of arrays,
+// block by block, and abandons a hypothesis once it can no longer reach the best count of the earlier
+// batches (it could not be chosen; the result is that of the full count).
 #include "rpk/registration/global_ransac.hpp"
 
 #include <algorithm>
@@ -77,11 +80,29 @@ GlobalRegistrationResult ransac_registration(const PointCloud& source, const Poi
     sp[i] = source.positions[corr[i].source].cast<double>();
     tp[i] = target.positions[corr[i].target].cast<double>();
   }
+  // Float structure-of-arrays copies for the inlier count, padded to whole blocks of kBlock with pairs
+  // that are never inliers (target at 1e30: the squared distance overflows to +inf), so the count runs
+  // in 8 independent lanes that vectorize without reassociating a sum.
+  constexpr std::size_t kBlock = 64, kLanes = 8;
+  const std::size_t m_padded = (m + kBlock - 1) / kBlock * kBlock;
+  std::vector<float> sx(m_padded, 0.0f), sy(m_padded, 0.0f), sz(m_padded, 0.0f), tx(m_padded, 1e30f), ty(m_padded, 1e30f),
+      tz(m_padded, 1e30f);
+  for (std::size_t i = 0; i < m; ++i) {
+    const Eigen::Vector3f& a = source.positions[corr[i].source];
+    const Eigen::Vector3f& b = target.positions[corr[i].target];
+    sx[i] = a.x(), sy[i] = a.y(), sz[i] = a.z();
+    tx[i] = b.x(), ty[i] = b.y(), tz[i] = b.z();
+  }
   const double gate2 = s.max_correspondence_distance * s.max_correspondence_distance;
+  const float gate2f = float(gate2);
   const double cos_gate = std::cos(std::clamp(s.max_normal_angle, 0.0, 180.0) * kPi / 180.0);
   const double log_fail = std::log(1.0 - s.confidence);
 
-  auto evaluate = [&](std::int64_t it) {
+  // Scores hypothesis `it`. `bound` = the best inlier count of the batches before this one: once a
+  // hypothesis cannot reach it even if every remaining pair were an inlier, it cannot become the best
+  // hypothesis, so its count stops there (exact: the chosen hypothesis and the stopping point are those
+  // of the full count).
+  auto evaluate = [&](std::int64_t it, std::size_t bound) {
     Hypothesis h;
     std::size_t idx[16];
     const std::size_t k = std::min<std::size_t>(n, 16);
@@ -119,19 +140,33 @@ GlobalRegistrationResult ransac_registration(const PointCloud& source, const Poi
         const Eigen::Vector3d nt = target.normals[corr[idx[a]].target].cast<double>();
         if (!(ns.dot(nt) >= cos_gate)) return h;
       }
+    const Eigen::Matrix3f R = T.linear().cast<float>();
+    const Eigen::Vector3f t = T.translation().cast<float>();
     std::size_t count = 0;
-    double err = 0.0;
-    const Eigen::Matrix3d R = T.linear();
-    const Eigen::Vector3d t = T.translation();
-    for (std::size_t i = 0; i < m; ++i) {
-      const double d2 = (R * sp[i] + t - tp[i]).squaredNorm();
-      if (d2 <= gate2) {
-        ++count;
-        err += d2;
+    float err = 0.0f;
+    for (std::size_t b = 0; b < m_padded; b += kBlock) {
+      std::int32_t lane_count[kLanes] = {};
+      float lane_err[kLanes] = {};
+      for (std::size_t i0 = b; i0 < b + kBlock; i0 += kLanes)
+        for (std::size_t l = 0; l < kLanes; ++l) {
+          const std::size_t i = i0 + l;
+          const float dx = R(0, 0) * sx[i] + R(0, 1) * sy[i] + R(0, 2) * sz[i] + t.x() - tx[i];
+          const float dy = R(1, 0) * sx[i] + R(1, 1) * sy[i] + R(1, 2) * sz[i] + t.y() - ty[i];
+          const float dz = R(2, 0) * sx[i] + R(2, 1) * sy[i] + R(2, 2) * sz[i] + t.z() - tz[i];
+          const float d2 = dx * dx + dy * dy + dz * dz;
+          const bool inlier = d2 <= gate2f;
+          lane_count[l] += inlier ? 1 : 0;
+          lane_err[l] += inlier ? d2 : 0.0f;
+        }
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        count += std::size_t(lane_count[l]);
+        err += lane_err[l];
       }
+      const std::size_t seen = std::min(m, b + kBlock);
+      if (count + (m - seen) < bound) return h;
     }
     h.inliers = count;
-    h.error = err;
+    h.error = double(err);
     h.iteration = it;
     h.T = T;
     return h;
@@ -145,10 +180,10 @@ GlobalRegistrationResult ransac_registration(const PointCloud& source, const Poi
     const std::int64_t this_batch = std::min(batch, budget - done);
     const Hypothesis hb = parallel_reduce(
         std::size_t(this_batch), Hypothesis{},
-        [&](std::size_t b, std::size_t e) {
+        [&, bound = best.inliers](std::size_t b, std::size_t e) {
           Hypothesis local;
           for (std::size_t i = b; i < e; ++i) {
-            const Hypothesis h = evaluate(done + std::int64_t(i));
+            const Hypothesis h = evaluate(done + std::int64_t(i), bound);
             if (h.better_than(local)) local = h;
           }
           return local;

@@ -327,17 +327,22 @@ class IcpRunner {
         [&](std::size_t b, std::size_t e) {
           std::size_t local = 0;
           const float gate_f = float(gate);
-          bool searched = false;  // (whether the tree was used; not needed here)
+          const bool nearest = s_.correspondence == CorrespondenceMode::nearest_neighbor;
           for (std::size_t i = b; i < e; ++i) {
-            const Eigen::Vector3f q = R * src_.points[i] + t;
-            ws_.moved[i] = q;
+            ws_.moved[i] = R * src_.points[i] + t;
             if (use_normals) ws_.moved_normals[i] = R * src_.normals[i];
-            ws_.match[i] = -1;
+          }
+          // The whole chunk at once (consecutive Morton-ordered queries): the nearest target point or -1.
+          if (nearest) ws_.nearest.find_all(tgt_.tree(), tpts, b, ws_.moved.data() + b, e - b, gate_f, ws_.match.data() + b);
+          for (std::size_t i = b; i < e; ++i) {
+            const Eigen::Vector3f q = ws_.moved[i];
             std::int32_t j = -1;
-            if (s_.correspondence == CorrespondenceMode::nearest_neighbor) {
-              j = ws_.nearest.find(tgt_.tree(), i, q, gate_f, searched);
+            if (nearest) {
+              j = ws_.match[i];
+              ws_.match[i] = -1;
               if (j < 0) continue;
             } else {
+              ws_.match[i] = -1;
               const auto px = tgt_.camera()->project(q.cast<double>());
               if (!px) continue;
               const int u = int(std::lround((*px).x())), v = int(std::lround((*px).y()));

@@ -9,6 +9,9 @@
 // nearest the leaf's centre bounds every other point's k-th distance by the triangle inequality, the
 // points within the largest bound of the leaf's box are gathered once into SoA arrays, and each point of
 // the leaf filters them branch-free against its own bound and selects its k among the survivors.
+// hybrid_coherent does the same for a run of outside queries that lie close together (Morton order): groups
+// of 16 consecutive queries share one gather around their box, bounded through one representative's answer
+// or the caller's per-query hints.
 #include "rpk/search/kd_tree.hpp"
 
 #include <algorithm>
@@ -112,34 +115,79 @@ struct KnnState {
     out[i] = Neighbor{index, d};
     if (count == k) bound = out[k - 1].squared_distance;
   }
+  void add(float d, Index index, std::uint32_t /*leaf-order position*/) { add(d, index); }
   std::size_t finish() const { return count; }
 };
 
+/// KnnState that also keeps each neighbour's leaf-order position (pos[0 .. count)), so its coordinates can
+/// be read back from the leaf-ordered array, which the search just touched (the input-order points may
+/// be anywhere in memory).
+struct KnnStateWithPositions : KnnState {
+  std::uint32_t* pos;
+  KnnStateWithPositions(Neighbor* o, std::uint32_t* p, std::size_t kk, float max_sq) : KnnState(o, kk, max_sq), pos(p) {}
+  void add(float d, Index index, std::uint32_t position) {
+    const std::uint64_t key = rank_key(d, index);
+    std::size_t i = count;
+    if (count == k) {
+      if (key >= rank_key(out[k - 1])) return;
+      i = k - 1;
+    } else {
+      ++count;
+    }
+    while (i > 0 && key < rank_key(out[i - 1])) {
+      out[i] = out[i - 1];
+      pos[i] = pos[i - 1];
+      --i;
+    }
+    out[i] = Neighbor{index, d};
+    pos[i] = position;
+    if (count == k) bound = out[k - 1].squared_distance;
+  }
+};
+
+/// Squared distance from q to the tight box of leaf `nd`: at most the distance to any of its points.
 template <int Dim>
-void knn_search(const FlatTree<Dim>& t, std::uint32_t node, const float* q, std::array<float, Dim>& gaps, KnnState& st) {
+inline float leaf_box_distance(const FlatTree<Dim>& t, const FlatNode& nd, const float* q) {
+  const float* lb = t.leaf_boxes.data() + std::size_t(leaf_ordinal(nd)) * 2 * Dim;
+  float near = 0.0f;
+  for (int a = 0; a < Dim; ++a) {
+    const float g = std::max(std::max(lb[a] - q[a], q[a] - lb[Dim + a]), 0.0f);
+    near += g * g;
+  }
+  return near;
+}
+
+/// Adds the points of leaf `nd` within st.bound of q to st.
+template <int Dim, class State>
+inline void scan_leaf(const FlatTree<Dim>& t, const FlatNode& nd, const float* q, State& st) {
+  // Skip the leaf when its tight box is beyond the bound (the cell bound above is looser), then the
+  // distances of a block of the leaf first (a branch-free loop), then the tests: ~5 % faster 30-NN.
+  if (st.count == st.k) {
+    const float* lb = t.leaf_boxes.data() + std::size_t(leaf_ordinal(nd)) * 2 * Dim;
+    float near = 0.0f;
+    for (int a = 0; a < Dim; ++a) {
+      const float g = std::max(std::max(lb[a] - q[a], q[a] - lb[Dim + a]), 0.0f);
+      near += g * g;
+    }
+    if (near > st.bound) return;
+  }
+  constexpr std::uint32_t kBlock = 16;
+  float d[kBlock];
+  const std::uint32_t end = nd.a + (nd.b & ~kLeaf);
+  for (std::uint32_t first = nd.a; first < end; first += kBlock) {
+    const std::uint32_t m = std::min(kBlock, end - first);
+    const float* p = t.coords.data() + std::size_t(first) * Dim;
+    for (std::uint32_t j = 0; j < m; ++j) d[j] = squared_distance<Dim>(q, p + std::size_t(j) * Dim);
+    for (std::uint32_t j = 0; j < m; ++j)
+      if (d[j] <= st.bound) st.add(d[j], t.ids[first + j], first + j);
+  }
+}
+
+template <int Dim, class State = KnnState>
+void knn_search(const FlatTree<Dim>& t, std::uint32_t node, const float* q, std::array<float, Dim>& gaps, State& st) {
   const FlatNode& nd = t.nodes[node];
   if (nd.b & kLeaf) {
-    // Skip the leaf when its tight box is beyond the bound (the cell bound above is looser), then the
-    // distances of a block of the leaf first (a branch-free loop), then the tests: ~5 % faster 30-NN.
-    if (st.count == st.k) {
-      const float* lb = t.leaf_boxes.data() + std::size_t(leaf_ordinal(nd)) * 2 * Dim;
-      float near = 0.0f;
-      for (int a = 0; a < Dim; ++a) {
-        const float g = std::max(std::max(lb[a] - q[a], q[a] - lb[Dim + a]), 0.0f);
-        near += g * g;
-      }
-      if (near > st.bound) return;
-    }
-    constexpr std::uint32_t kBlock = 16;
-    float d[kBlock];
-    const std::uint32_t end = nd.a + (nd.b & ~kLeaf);
-    for (std::uint32_t first = nd.a; first < end; first += kBlock) {
-      const std::uint32_t m = std::min(kBlock, end - first);
-      const float* p = t.coords.data() + std::size_t(first) * Dim;
-      for (std::uint32_t j = 0; j < m; ++j) d[j] = squared_distance<Dim>(q, p + std::size_t(j) * Dim);
-      for (std::uint32_t j = 0; j < m; ++j)
-        if (d[j] <= st.bound) st.add(d[j], t.ids[first + j]);
-    }
+    scan_leaf<Dim, State>(t, nd, q, st);
     return;
   }
   const int axis = int(nd.b);
@@ -150,10 +198,10 @@ void knn_search(const FlatTree<Dim>& t, std::uint32_t node, const float* q, std:
     std::swap(near_child, far_child);
     cut = v - nd.lo;  // gap to the first child
   }
-  knn_search<Dim>(t, near_child, q, gaps, st);
+  knn_search<Dim, State>(t, near_child, q, gaps, st);
   const float old = gaps[axis];
   gaps[axis] = std::max(old, std::max(cut, 0.0f));
-  if (lower_bound<Dim>(gaps) <= st.bound) knn_search<Dim>(t, far_child, q, gaps, st);
+  if (lower_bound<Dim>(gaps) <= st.bound) knn_search<Dim, State>(t, far_child, q, gaps, st);
   gaps[axis] = old;
 }
 
@@ -533,6 +581,218 @@ void self_knn_all(const FlatTree<Dim>& t, std::size_t k, bool sorted, int num_th
       },
       {num_threads, kSelfLeafGrain});
 }
+
+/// Appends the leaves of the subtree at `node` whose tight box is within squared distance g2 of `box`
+/// (`gaps`: per-axis gaps from the box to the subtree's cell), as in gather_near_box.
+template <int Dim>
+void gather_leaves_near_box(const FlatTree<Dim>& t, std::uint32_t node, const Box<Dim>& box, std::array<float, Dim>& gaps, float g2,
+                            std::vector<std::uint32_t>& leaves) {
+  const FlatNode& nd = t.nodes[node];
+  if (nd.b & kLeaf) {
+    const float* lb = t.leaf_boxes.data() + std::size_t(leaf_ordinal(nd)) * 2 * Dim;
+    float near = 0.0f;
+    for (int a = 0; a < Dim; ++a) {
+      const float gn = std::max(std::max(box.lo[a] - lb[Dim + a], lb[a] - box.hi[a]), 0.0f);
+      near += gn * gn;
+    }
+    if (near <= g2) leaves.push_back(node);
+    return;
+  }
+  const int axis = int(nd.b);
+  const float old = gaps[axis];
+  gaps[axis] = std::max(old, box.lo[axis] - nd.lo);  // first child: coordinates <= lo
+  if (lower_bound<Dim>(gaps) <= g2) gather_leaves_near_box<Dim>(t, node + 1, box, gaps, g2, leaves);
+  gaps[axis] = std::max(old, nd.hi - box.hi[axis]);  // second child: coordinates >= hi
+  if (lower_bound<Dim>(gaps) <= g2) gather_leaves_near_box<Dim>(t, nd.a, box, gaps, g2, leaves);
+  gaps[axis] = old;
+}
+
+/// near[l] = squared distance from q to box l of the SoA boxes lo / hi (the same sum as leaf_box_distance).
+template <int Dim>
+void leaf_box_distances(const std::array<std::vector<float>, Dim>& lo, const std::array<std::vector<float>, Dim>& hi, const float* q,
+                        std::size_t n, float* __restrict near) {
+  for (std::size_t l = 0; l < n; ++l) near[l] = 0.0f;
+  for (int a = 0; a < Dim; ++a) {  // axis by axis, as lower_bound sums them
+    const float* __restrict lo_a = lo[std::size_t(a)].data();
+    const float* __restrict hi_a = hi[std::size_t(a)].data();
+    const float qa = q[a];
+    for (std::size_t l = 0; l < n; ++l) {
+      // max(x, 0) = (x + |x|) / 2 exactly, and at most one of the two gaps is positive (lo <= hi): the gap
+      // of leaf_box_distance without a branch, so the loop vectorizes.
+      const float below = lo_a[l] - qa, above = qa - hi_a[l];
+      const float g = 0.5f * (below + std::fabs(below)) + 0.5f * (above + std::fabs(above));
+      near[l] += g * g;
+    }
+  }
+}
+
+// Coherent batch hybrid search (KdTreeT::hybrid_coherent): the queries of a group of consecutive (so nearby)
+// queries share one gather of the target points near their box, the way knn_self shares one per leaf.
+constexpr std::size_t kCoherentGroup = 16;  // queries per group (8, 24 and 32 were no faster on the bunny pairs)
+constexpr float kCoherentOutlier = 4.0f;    // a bound above 4x the group's median (2x in distance) searches alone
+constexpr float kCoherentSpread = 4.0f;     // a box wider than 2x the median bound's distance: no shared gather
+
+/// Largest squared distance from q to the k points at leaf-order positions pos[0 .. k): k distinct points
+/// lie within it, so it bounds q's k-th nearest distance.
+template <int Dim>
+inline float farthest_of(const FlatTree<Dim>& t, const float* q, const std::uint32_t* pos, std::size_t k) {
+  float far = 0.0f;
+  for (std::size_t c = 0; c < k; ++c) far = std::max(far, squared_distance<Dim>(q, t.coords.data() + std::size_t(pos[c]) * Dim));
+  return far;
+}
+
+/// Answers queries [0, n) in groups; see KdTreeT::hybrid_coherent. Exact for any hint: a query keeps the k
+/// smallest (distance, index) pairs among the points within its bound b <= r2; when at least k lie there
+/// they are its k nearest, when fewer lie there and b = r2 they are all it has, otherwise (a hint that was
+/// too small) it falls back to the ordinary search.
+template <int Dim>
+void coherent_hybrid(const FlatTree<Dim>& t, const Eigen::Matrix<float, Dim, 1>* queries, std::size_t n, float r2, std::size_t k,
+                     std::size_t stride, Neighbor* out, std::uint32_t* counts, const float* hints) {
+  std::vector<std::uint32_t> leaves;  // the gathered leaves of a group, their tight boxes (SoA) and distances
+  std::array<std::vector<float>, Dim> leaf_lo, leaf_hi;
+  std::vector<float> leaf_near;
+  std::array<float, kCoherentGroup> bound{};
+  std::array<std::uint32_t, kCoherentGroup> member{};
+  std::array<float, kCoherentGroup> sorted_bounds{};
+  // Leaf-order positions of the representative's, the previous and the current query's neighbours.
+  std::vector<std::uint32_t> rep_pos(k), prev_pos(k), cur_pos(k);
+  // An exact search of one query, first within its bound b (so far points are never inserted), again
+  // within the radius if that found fewer than k.
+  auto search_one = [&](const float* q, float b, Neighbor* o, std::uint32_t* pos) -> std::uint32_t {
+    auto gaps = root_gaps<Dim>(t, q);
+    const float lb = lower_bound<Dim>(gaps);
+    if (b < r2) {
+      KnnStateWithPositions st(o, pos, k, b);
+      if (lb <= b) knn_search<Dim>(t, 0, q, gaps, st);
+      if (st.finish() == k) return std::uint32_t(k);
+    }
+    KnnStateWithPositions st(o, pos, k, r2);
+    if (lb <= r2) knn_search<Dim>(t, 0, q, gaps, st);
+    return std::uint32_t(st.finish());
+  };
+  for (std::size_t g0 = 0; g0 < n; g0 += kCoherentGroup) {
+    const std::size_t g1 = std::min(n, g0 + kCoherentGroup);
+    std::size_t m = 0;
+    for (std::size_t i = g0; i < g1; ++i) {
+      counts[i] = 0;
+      if (!queries[i].allFinite()) continue;
+      const float h = hints ? hints[i] : std::numeric_limits<float>::infinity();
+      bound[m] = h < r2 ? h : r2;  // NaN hints count as none
+      member[m++] = std::uint32_t(i);
+    }
+    if (m == 0) continue;
+    Box<Dim> box = Box<Dim>::empty();
+    for (std::size_t j = 0; j < m; ++j) box.add(queries[member[j]].data());
+    if (m > 1) {
+      // Representative: the query nearest the centre of the group's box. Its exact answer bounds every
+      // other query's k-th distance by the distance to the farthest of its k neighbours.
+      float centre[Dim];
+      for (int a = 0; a < Dim; ++a) centre[a] = 0.5f * (box.lo[a] + box.hi[a]);
+      std::size_t rep = 0;
+      float best = std::numeric_limits<float>::infinity();
+      for (std::size_t j = 0; j < m; ++j) {
+        const float d = squared_distance<Dim>(centre, queries[member[j]].data());
+        if (d < best) best = d, rep = j;
+      }
+      const std::uint32_t qi = member[rep];
+      Neighbor* o = out + std::size_t(qi) * stride;
+      counts[qi] = search_one(queries[qi].data(), bound[rep], o, rep_pos.data());
+      if (counts[qi] == k) {
+        for (std::size_t j = 0; j < m; ++j)
+          bound[j] = std::min(bound[j], farthest_of<Dim>(t, queries[member[j]].data(), rep_pos.data(), k));
+      }
+      for (std::size_t j = rep; j + 1 < m; ++j) {  // keep the visiting order
+        member[j] = member[j + 1];
+        bound[j] = bound[j + 1];
+      }
+      --m;
+    }
+    // Queries whose bound is far above the group's median search alone, so they do not widen the gather.
+    std::copy(bound.begin(), bound.begin() + std::ptrdiff_t(m), sorted_bounds.begin());
+    std::nth_element(sorted_bounds.begin(), sorted_bounds.begin() + std::ptrdiff_t(m / 2), sorted_bounds.begin() + std::ptrdiff_t(m));
+    const float limit = sorted_bounds[m / 2] * kCoherentOutlier;
+    std::size_t core = 0;
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::uint32_t qi = member[j];
+      if (bound[j] > limit || m == 1) {
+        counts[qi] = search_one(queries[qi].data(), bound[j], out + std::size_t(qi) * stride, cur_pos.data());
+      } else {
+        member[core] = qi;
+        bound[core++] = bound[j];
+      }
+    }
+    if (core == 0) continue;
+    box = Box<Dim>::empty();
+    float g2 = 0.0f;
+    for (std::size_t j = 0; j < core; ++j) {
+      box.add(queries[member[j]].data());
+      g2 = std::max(g2, bound[j]);
+    }
+    float extent = 0.0f;
+    for (int a = 0; a < Dim; ++a) extent = std::max(extent, box.hi[a] - box.lo[a]);
+    if (extent * extent > kCoherentSpread * sorted_bounds[m / 2]) {
+      // The queries lie far apart for their bounds: each would use little of a shared gather, so each
+      // searches alone, bounded through the previous query's answer.
+      bool have_prev = false;
+      for (std::size_t j = 0; j < core; ++j) {
+        const std::uint32_t qi = member[j];
+        const float* q = queries[qi].data();
+        const float b = have_prev ? std::min(bound[j], farthest_of<Dim>(t, q, prev_pos.data(), k)) : bound[j];
+        counts[qi] = search_one(q, b, out + std::size_t(qi) * stride, cur_pos.data());
+        have_prev = counts[qi] == k;
+        if (have_prev) std::swap(prev_pos, cur_pos);
+      }
+      continue;
+    }
+    // Every point within a query's bound of it lies in a leaf within g2 of the box (rounding is monotonic).
+    leaves.clear();
+    std::array<float, Dim> gaps{};
+    gather_leaves_near_box<Dim>(t, 0, box, gaps, g2, leaves);
+    for (auto& v : leaf_lo) v.resize(leaves.size());
+    for (auto& v : leaf_hi) v.resize(leaves.size());
+    leaf_near.resize(leaves.size());
+    for (std::size_t l = 0; l < leaves.size(); ++l) {
+      const float* lb = t.leaf_boxes.data() + std::size_t(leaf_ordinal(t.nodes[leaves[l]])) * 2 * Dim;
+      for (int a = 0; a < Dim; ++a) {
+        leaf_lo[std::size_t(a)][l] = lb[a];
+        leaf_hi[std::size_t(a)][l] = lb[Dim + a];
+      }
+    }
+    bool have_prev = false;  // prev_pos holds the k neighbours of the query answered last (close by)
+    for (std::size_t j = 0; j < core; ++j) {
+      const std::uint32_t qi = member[j];
+      const float* q = queries[qi].data();
+      // The previous query's k neighbours are k distinct points, so they bound this query's k-th distance
+      // too; they lie within bound[j] <= g2 of it when the bound they give is smaller, so were gathered.
+      const float b = have_prev ? std::min(bound[j], farthest_of<Dim>(t, q, prev_pos.data(), k)) : bound[j];
+      Neighbor* o = out + std::size_t(qi) * stride;
+      // The gathered leaves searched like the tree's: a leaf whose tight box is beyond the bound is skipped.
+      // Box distances of all leaves at once (SoA, vectorizes), then the nearest leaf first and the others
+      // nearest-first by rounds (those within a quarter of the bound, then all), as the tree's descent
+      // would, so the bound tightens before the farther leaves are tested.
+      const std::size_t nl = leaves.size();
+      leaf_box_distances<Dim>(leaf_lo, leaf_hi, q, nl, leaf_near.data());
+      KnnStateWithPositions st(o, cur_pos.data(), k, b);
+      std::size_t nearest = 0;
+      for (std::size_t l = 1; l < nl; ++l) nearest = leaf_near[l] < leaf_near[nearest] ? l : nearest;
+      if (nl > 0 && leaf_near[nearest] <= st.bound) {
+        scan_leaf<Dim>(t, t.nodes[leaves[nearest]], q, st);
+        leaf_near[nearest] = std::numeric_limits<float>::quiet_NaN();  // done: NaN fails every test below
+      }
+      for (std::size_t l = 0; l < nl; ++l)
+        if (leaf_near[l] <= 0.25f * st.bound) {
+          scan_leaf<Dim>(t, t.nodes[leaves[l]], q, st);
+          leaf_near[l] = std::numeric_limits<float>::quiet_NaN();
+        }
+      for (std::size_t l = 0; l < nl; ++l)
+        if (leaf_near[l] <= st.bound) scan_leaf<Dim>(t, t.nodes[leaves[l]], q, st);
+      const std::size_t found = st.finish();
+      counts[qi] = found == k || !(b < r2) ? std::uint32_t(found) : search_one(q, r2, o, cur_pos.data());
+      have_prev = counts[qi] == k;
+      if (have_prev) std::swap(prev_pos, cur_pos);
+    }
+  }
+}
 }  // namespace
 
 template <int Dim>
@@ -804,6 +1064,17 @@ NeighborLists KdTreeT<Dim>::radius_batch(const std::vector<Point>& queries, floa
       },
       {settings_.num_threads, kQueryGrain * 4});
   return lists;
+}
+
+template <int Dim>
+void KdTreeT<Dim>::hybrid_coherent(const Point* queries, std::size_t count, float radius, std::size_t max_k, Neighbor* out,
+                                   std::uint32_t* counts, const float* bound_hints) const {
+  const std::size_t k = std::min(max_k, impl_->indexed());
+  if (k == 0 || !(radius >= 0.0f)) {
+    std::fill(counts, counts + count, 0u);
+    return;
+  }
+  coherent_hybrid<Dim>(impl_->flat, queries, count, radius * radius, k, max_k, out, counts, bound_hints);
 }
 
 template <int Dim>

@@ -1,6 +1,7 @@
 // End-to-end tests of `rpk recognize train`, `detect` and `eval`: a flange mesh at a known pose in a
 // scanned scene, PPF (--method ppf) on an `rpk sim bin` scene against its ground truth, bad model files,
 // wrong model kinds for the method, and bad inputs.
+#include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -110,6 +111,58 @@ TEST(CliRecognize, PpfDetectFindsSimulatedBinPart) {
   }
 }
 
+// `rpk recognize train --method ppf` writes a .rpkp; detect reads it and finds the same part as when it
+// trains from the mesh at detect time (same poses, no training time); a .rpkp with --method vp, and a
+// truncated .rpkp, give one-line errors naming the file.
+TEST(CliRecognize, PpfModelFileTrainThenDetect) {
+  const auto dir = test::scratch_dir("cli_recognize_rpkp");
+  auto b = test::run_rpk({"sim", "bin", "-o", (dir / "bin").string(), "--types", "l_bracket", "--parts", "3", "--seed", "1",
+                          "--quiet", "--force"});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const auto mesh = dir / "bin" / "models" / "l_bracket.ply";
+  const auto model = dir / "l_bracket.rpkp";
+  auto t = test::run_rpk({"recognize", "train", "--method", "ppf", mesh.string(), "-o", model.string(), "--json"});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  const auto tj = nlohmann::json::parse(t.out);
+  EXPECT_EQ(tj["method"], "ppf");
+  EXPECT_GT(tj["pairs"].get<int>(), 1000);
+  std::ifstream sf(dir / "bin" / "scene.json");
+  const auto scene = nlohmann::json::parse(sf);
+  const PointCloud model_points = sim::sample_surface(io::read_mesh(mesh), 1000, 7);
+  auto from_file = test::run_rpk({"recognize", "detect", "--method", "ppf", "--model", model.string(),
+                                  (dir / "bin" / "scene.ply").string(), "-o", (dir / "det_file.json").string(), "--json"});
+  ASSERT_EQ(from_file.exit_code, 0) << from_file.err;
+  auto from_mesh = test::run_rpk({"recognize", "detect", "--method", "ppf", "--model", mesh.string(),
+                                  (dir / "bin" / "scene.ply").string(), "-o", (dir / "det_mesh.json").string(), "--json"});
+  ASSERT_EQ(from_mesh.exit_code, 0) << from_mesh.err;
+  const auto jf = nlohmann::json::parse(from_file.out), jm = nlohmann::json::parse(from_mesh.out);
+  ASSERT_GE(jf["detections"].size(), 1u) << jf.dump();
+  EXPECT_EQ(jf["detections"][0]["model"], "l_bracket");
+  EXPECT_LT(test::best_add(jf["detections"][0], scene, model_points), 0.1) << jf["detections"][0].dump();
+  EXPECT_EQ(jf["detections"], jm["detections"]);
+  EXPECT_EQ(jf["train_seconds"].get<double>(), 0.0);
+
+  auto vp = test::run_rpk({"recognize", "detect", "--model", model.string(), (dir / "bin" / "scene.ply").string(), "-o",
+                           (dir / "x.json").string()});
+  EXPECT_EQ(vp.exit_code, 1);
+  EXPECT_NE(vp.err.find("--method ppf"), std::string::npos) << vp.err;
+  std::string bytes;
+  {
+    std::ifstream f(model, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(f), {});
+  }
+  {
+    std::ofstream f(dir / "cut.rpkp", std::ios::binary);
+    f << bytes.substr(0, bytes.size() / 3);
+  }
+  auto cut = test::run_rpk({"recognize", "detect", "--method", "ppf", "--model", (dir / "cut.rpkp").string(),
+                            (dir / "bin" / "scene.ply").string(), "-o", (dir / "y.json").string()});
+  EXPECT_EQ(cut.exit_code, 1);
+  EXPECT_NE(cut.err.find("cut.rpkp"), std::string::npos) << cut.err;
+  EXPECT_NE(cut.err.find("truncated"), std::string::npos) << cut.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "y.json"));
+}
+
 // A .rpkm with --method ppf and a mesh with --method vp are refused with a message saying what to do;
 // --verify and --no-verification exclude each other; an unknown method is a usage error.
 TEST(CliRecognize, ModelKindMustMatchTheMethod) {
@@ -124,7 +177,7 @@ TEST(CliRecognize, ModelKindMustMatchTheMethod) {
                           (dir / "scene.ply").string(), "-o", (dir / "det.json").string()});
   EXPECT_EQ(p.exit_code, 1);
   EXPECT_NE(p.err.find("part.rpkm"), std::string::npos) << p.err;
-  EXPECT_NE(p.err.find("--method ppf trains from a mesh or cloud"), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find("--method ppf reads a .rpkp"), std::string::npos) << p.err;
   auto v = test::run_rpk({"recognize", "detect", "--model", (dir / "flange.ply").string(), (dir / "scene.ply").string(), "-o",
                           (dir / "det.json").string()});
   EXPECT_EQ(v.exit_code, 1);

@@ -45,9 +45,36 @@ void expect_single_part_found(const std::string& name, const TriangleMesh& mesh,
   const double err = symmetric ? adds_error(model.cloud, best.T_scene_model, T) : add_error(model.cloud, best.T_scene_model, T);
   EXPECT_LT(err, 0.1 * model.diameter) << name << ": error " << err << " m, diameter " << model.diameter;
   ASSERT_EQ(r.pick_order.size(), r.detections.size());
+  // Stage timings: each measured, together within the total.
+  for (double t : {r.preparation_seconds, r.matching_seconds, r.clustering_seconds, r.refinement_seconds, r.verification_seconds})
+    EXPECT_GE(t, 0.0);
+  EXPECT_GT(r.matching_seconds, 0.0);
+  EXPECT_GT(r.clustering_seconds, 0.0);
+  EXPECT_LE(r.preparation_seconds + r.matching_seconds + r.clustering_seconds + r.refinement_seconds + r.verification_seconds,
+            r.seconds + 1e-6);
 }
 
 TEST(VectorPairDetection, SingleFlangeAtKnownPose) { expect_single_part_found("flange", sim::make_flange(), true); }
+
+// A scene without a floor (the table cut away, or a range scan of one object) has no bin: nothing is removed
+// as bin structure, and the part is still found.
+TEST(VectorPairDetection, SceneWithoutFloorKeepsAllItsPoints) {
+  const TriangleMesh mesh = sim::make_flange();
+  const auto model = train_vector_pair_model(mesh, "flange", fast_train());
+  Isometry3d T = Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(0.03, -0.02, 0.03);
+  const PointCloud scan = scan_scene(&mesh, T);
+  std::vector<std::size_t> above;
+  for (std::size_t i = 0; i < scan.size(); ++i)
+    if (scan.positions[i].z() > 0.003f) above.push_back(i);  // the floor's top is z = 0
+  const PointCloud scene = select(scan, above);
+  ASSERT_GT(scene.size(), 300u);
+  const auto r = detect_vector_pairs(scene, {model}, detect_settings());
+  EXPECT_EQ(r.plane_points_removed, 0u);
+  ASSERT_FALSE(r.detections.empty()) << r.message;
+  EXPECT_LT(adds_error(model.cloud, r.detections.front().T_scene_model, T), 0.1 * model.diameter);
+}
 
 TEST(VectorPairDetection, NoObjectGivesNoDetections) {
   const auto model = train_vector_pair_model(sim::make_l_bracket(), "l_bracket", fast_train());

@@ -1,6 +1,8 @@
 // Ground-truth tests of GRF matching and strategy switching (thesis seed 003, chapter 3): planar patch
 // edge directions of a rotated square, the dominant-normal rate of a box vs a sphere, a plate-like part
-// at a known pose on a floor and in a simulated bin (ADD / ADD-S < 10 % D), and bad input.
+// at a known pose on a floor and in a simulated bin (ADD / ADD-S < 10 % D), two plates 4 mm apart as two
+// patches, bins where flanges lie flat side by side (every visible one found) and where L-brackets were
+// turned end for end or into the floor (no wrong detection), and bad input.
 #include <gtest/gtest.h>
 #include <cmath>
 #include <numbers>
@@ -53,6 +55,32 @@ TEST(GrfPatches, RectangleEdgeDirectionsAtKnownAngle) {
   const auto& d = patches[0].edge_directions;
   const double err = std::min(line_angle(d[0], ex) + line_angle(d[1], ey), line_angle(d[0], ey) + line_angle(d[1], ex));
   EXPECT_LT(err, 0.05) << "edge directions off by " << err << " rad";
+}
+
+// Two 40 x 30 mm plates in one plane, sampled on a 2 mm grid (the scene voxel), 5 mm apart edge to edge
+// (flanges lying side by side in a bin): two patches of 21 x 16 points, not one 85 mm patch (the link of
+// 3 spacings before bridged the gap).
+TEST(GrfPatches, PlatesSideBySideAreSeparatePatches) {
+  PointCloud c;
+  for (int plate = 0; plate < 2; ++plate)
+    for (int i = 0; i <= 20; ++i)
+      for (int j = 0; j <= 15; ++j) {
+        c.positions.push_back(Vector3f(0.002f * float(i) + 0.045f * float(plate), 0.002f * float(j), 0.0f));
+        c.normals.push_back(Vector3f::UnitZ());
+      }
+  PlanarPatchSettings s;
+  s.spacing = 0.002f;
+  const auto patches = extract_planar_patches(c, build_kd_tree(c), s);
+  ASSERT_EQ(patches.size(), 2u);
+  for (const auto& p : patches) {
+    EXPECT_EQ(p.indices.size(), 21u * 16u);
+    float xmin = 1.0f, xmax = -1.0f;
+    for (auto i : p.indices) {
+      xmin = std::min(xmin, c.positions[i].x());
+      xmax = std::max(xmax, c.positions[i].x());
+    }
+    EXPECT_NEAR(xmax - xmin, 0.040f, 1e-5f);
+  }
 }
 
 TEST(GrfStrategy, DominantNormalRateOfBoxVsSphere) {
@@ -133,6 +161,59 @@ TEST(GrfDetection, FindsLBracketInSimulatedBin) {
   for (const auto& p : bin.parts) top_err = std::min(top_err, add_error(model.cloud, r.detections.front().T_scene_model, p.T_scene_model));
   EXPECT_LT(best_err, 0.1 * model.diameter) << "most visible instance (visibility " << most->visibility << ") missed";
   EXPECT_LT(top_err, 0.1 * model.diameter) << "best-scored detection is wrong";
+}
+
+// GRF on a simulated small bin (flange, L-bracket and hex nut, as `rpk recognize eval` simulates them) with
+// the flange and L-bracket models: instances with visibility > `min_visibility` of `type` must be found
+// (ADD, ADD-S for the flange, < 10 % D) and every detection of `type` must be correct.
+void expect_bin_solved(std::uint64_t seed, const std::string& type, double min_visibility) {
+  sim::BinSettings bs = sim::bin_preset("small");
+  bs.part_types = {"flange", "l_bracket", "hex_nut"};
+  bs.seed = seed;
+  const sim::BinScene bin = sim::simulate_bin(bs);
+  const std::vector<GrfModel> models{train_grf_model(sim::make_flange(), "flange"), train_grf_model(sim::make_l_bracket(), "l_bracket")};
+  GrfDetectSettings d;
+  d.sensor_position = bin.T_scene_scanner.translation().cast<float>();
+  const auto r = detect_grf(bin.scan.cloud, models, d);
+  const GrfModel& m = models[type == "flange" ? 0 : 1];
+  auto error = [&](const Detection& det, const sim::BinPart& p) {
+    return (type == "flange" ? adds_error(m.cloud, det.T_scene_model, p.T_scene_model) : add_error(m.cloud, det.T_scene_model, p.T_scene_model)) /
+           m.diameter;
+  };
+  int visible = 0;
+  for (const auto& p : bin.parts) {
+    if (p.type != type || p.visibility <= min_visibility) continue;
+    ++visible;
+    double best = 1e9;
+    for (const auto& det : r.detections)
+      if (det.model == type) best = std::min(best, error(det, p));
+    EXPECT_LT(best, 0.1) << "seed " << seed << ": " << type << " " << p.instance_id << " (visibility " << p.visibility << ") missed";
+  }
+  EXPECT_GT(visible, 1) << "seed " << seed << " should hold several visible " << type << "s";
+  for (const auto& det : r.detections) {
+    if (det.model != type) continue;
+    double best = 1e9;
+    for (const auto& p : bin.parts)
+      if (p.type == type) best = std::min(best, error(det, p));
+    EXPECT_LT(best, 0.1) << "seed " << seed << ": wrong " << type << " detection (score " << det.score << ")";
+  }
+}
+
+// Seed 15: four flanges lying flat, two pairs 4 mm and 14 mm apart (with the hex nut's finer voxel in
+// `--method auto` their rotated copies filled all 25 hypothesis slots); seed 69: flanges 3 mm apart, whose
+// top faces merge into one patch (before merged patches were matched: 2 of 5 found here).
+TEST(GrfDetection, FlangesLyingSideBySideAreAllFound) {
+  expect_bin_solved(15, "flange", 0.25);
+  expect_bin_solved(69, "flange", 0.25);
+}
+
+// Seed 80: two L-brackets standing on their bases, both reported turned end for end (0.6 D off) by
+// `--method auto` before its joint verification did the NMS; seeds 16 and 19: brackets reported turned over
+// onto their base faces with the upright in the floor (seed 19 also here before the floor test: 2/3, 1 wrong).
+TEST(GrfDetection, LBracketsAreNotTurnedOverOrEndForEnd) {
+  expect_bin_solved(80, "l_bracket", 0.2);
+  expect_bin_solved(16, "l_bracket", 0.2);
+  expect_bin_solved(19, "l_bracket", 0.2);
 }
 
 TEST(GrfSwitching, MergeKeepsIndicesScoresAndPickOrder) {

@@ -1,11 +1,16 @@
 // Ground-truth tests of hypothesis verification (thesis seed 003, chapter 5): two boxes scanned on a floor
 // at known poses; among candidates with the true poses, a duplicate that collides with a true one, a box
 // floating in front of the measured surface and a box sunk where nothing is seen, exactly the true ones
-// must be chosen. Bad inputs throw.
+// must be chosen. An L-bracket turned over onto its visible base face (its upright leg pushed 39 mm into
+// the floor, hidden behind the base) explains the scan as the true pose does; with the floor known it is
+// rejected. Bad inputs throw.
 #include <gtest/gtest.h>
+#include <numbers>
+#include "recognition/recognition_scenes.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/recognition/hypothesis_verification.hpp"
 #include "rpk/sim/mesh_tools.hpp"
+#include "rpk/sim/parts.hpp"
 #include "rpk/sim/primitives.hpp"
 #include "rpk/sim/raycast_scene.hpp"
 #include "rpk/sim/structured_light_scanner.hpp"
@@ -95,6 +100,50 @@ TEST(HypothesisVerification, DeterministicAndEmptyInputs) {
   EXPECT_EQ(a.accepted, b.accepted);
   EXPECT_DOUBLE_EQ(a.cost, b.cost);
   EXPECT_TRUE(verify_hypotheses(f.scene, {}, {f.model}, settings()).accepted.empty());
+}
+
+TEST(HypothesisVerification, DepthBelowPlaneHandComputed) {
+  PointCloud c;
+  c.positions = {Vector3f(0, 0, 0.01f), Vector3f(0, 0, -0.02f), Vector3f(0.1f, 0, -0.005f)};
+  const Eigen::Vector4f floor(0, 0, 1, 0);  // z = 0, parts above
+  EXPECT_NEAR(depth_below_plane(c, Isometry3d::Identity(), floor), 0.02, 1e-6);
+  Isometry3d up = Isometry3d::Identity();
+  up.translation() = Eigen::Vector3d(0, 0, 0.03);
+  EXPECT_EQ(depth_below_plane(c, up, floor), 0.0);  // all points above
+  EXPECT_NEAR(depth_below_plane(c, Isometry3d::Identity(), Eigen::Vector4f(0, 0, 1, -0.01f)), 0.03, 1e-6);  // floor at z = 0.01
+  EXPECT_EQ(depth_below_plane(c, Isometry3d::Identity(), Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN())), 0.0);
+}
+
+// L-bracket (base 60 mm along x, upright 45 mm along z, 6 mm thick) resting on its base, scanned from above.
+// Turned over by pi about its width axis and shifted by (63, 0, 6) mm in its own frame, its base lies where the
+// true base is, upside down, and its upright hangs 39 mm below the floor behind the base.
+TEST(HypothesisVerification, BracketTurnedIntoTheFloorIsRejected) {
+  const TriangleMesh bracket = sim::make_l_bracket();
+  const PointCloud model = sim::sample_surface(bracket, 4000, 5);
+  Isometry3d truth = Isometry3d::Identity();
+  truth.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  truth.translation() = Eigen::Vector3d(-0.02, 0.01, 0.0);
+  const PointCloud scene = test_scenes::scan_scene(&bracket, truth);
+  Isometry3d turn = Isometry3d::Identity();
+  turn.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  turn.translation() = Eigen::Vector3d(0.063, 0.0, 0.006);
+  Detection wrong;
+  wrong.model = "l_bracket";
+  wrong.T_scene_model = truth * turn;
+  Detection right = wrong;
+  right.T_scene_model = truth;
+  auto s = settings();
+  s.sensor_position = test_scenes::kSensor.cast<float>();
+  // Without the floor, the turned pose alone is accepted: rendering cannot see the sunk leg.
+  const auto blind = verify_hypotheses(scene, {wrong}, {model}, s);
+  EXPECT_EQ(blind.accepted, (std::vector<int>{0}));
+  EXPECT_GT(blind.explained_pixels[0], 5 * blind.conflict_pixels[0]);
+  s.floor = Eigen::Vector4f(0, 0, 1, 0);
+  const auto r = verify_hypotheses(scene, {wrong, right}, {model}, s);
+  EXPECT_EQ(r.accepted, (std::vector<int>{1}));
+  EXPECT_EQ(r.below_floor, 1);
+  EXPECT_NEAR(r.floor_depth[0], 0.039, 0.001);  // 45 - 6 mm
+  EXPECT_LT(r.floor_depth[1], 1e-4);
 }
 
 TEST(HypothesisVerification, BadInputsThrow) {

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include "recognition/recognition_scenes.hpp"
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -181,6 +183,79 @@ TEST(PpfDetection, SameResultForAnyThreadCount) {
     EXPECT_EQ(a.detections[i].support, b.detections[i].support);
     EXPECT_LT((a.detections[i].T_scene_model.matrix() - b.detections[i].T_scene_model.matrix()).norm(), 1e-9);
   }
+}
+
+// `.rpkp` round trip: the read model is field-for-field the written one and gives the same detections; a
+// truncated file, another version, a wrong magic and an inconsistent hash table give errors naming the file.
+TEST(PpfModelFile, RoundTripGivesIdenticalDetections) {
+  const TriangleMesh mesh = sim::make_l_bracket();
+  const PpfModel model = train_ppf_model(mesh, "l_bracket");
+  const auto dir = test::scratch_dir("ppf_model_file");
+  write_ppf_model(dir / "bracket.rpkp", model);
+  const PpfModel back = read_ppf_model(dir / "bracket.rpkp");
+  EXPECT_EQ(back.name, "l_bracket");
+  EXPECT_EQ(back.diameter, model.diameter);
+  EXPECT_EQ(back.angle_bins, model.angle_bins);
+  EXPECT_EQ(back.quantization.key_count(), model.quantization.key_count());
+  ASSERT_EQ(back.cloud.size(), model.cloud.size());
+  EXPECT_EQ(back.cloud.normals.back(), model.cloud.normals.back());
+  ASSERT_EQ(back.entries.size(), model.entries.size());
+  EXPECT_EQ(back.offsets, model.offsets);
+  const Isometry3d T = make_pose(0.8, {0.2, 0.4, 1}, {0.03, -0.02, 0.025});
+  const PointCloud scene = scan_scene(&mesh, T);
+  const DetectResult a = detect_ppf(scene, {model}, detect_settings(2));
+  const DetectResult b = detect_ppf(scene, {back}, detect_settings(2));
+  ASSERT_FALSE(a.detections.empty()) << a.message;
+  EXPECT_LT(add_error(model.cloud, a.detections.front().T_scene_model, T), 0.1 * model.diameter);
+  ASSERT_EQ(a.detections.size(), b.detections.size());
+  EXPECT_EQ(a.matches, b.matches);
+  for (std::size_t i = 0; i < a.detections.size(); ++i) {
+    EXPECT_EQ(a.detections[i].support, b.detections[i].support);
+    EXPECT_TRUE(a.detections[i].T_scene_model.matrix() == b.detections[i].T_scene_model.matrix()) << i;
+  }
+}
+
+TEST(PpfModelFile, TruncatedWrongVersionAndWrongMagicAreNamed) {
+  const PpfModel model = train_ppf_model(sim::make_hex_nut(), "hex_nut");
+  const auto dir = test::scratch_dir("ppf_model_file_bad");
+  write_ppf_model(dir / "nut.rpkp", model);
+  std::string bytes;
+  {
+    std::ifstream f(dir / "nut.rpkp", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(f), {});
+  }
+  auto write = [&](const std::string& name, const std::string& data) {
+    std::ofstream f(dir / name, std::ios::binary);
+    f << data;
+    return dir / name;
+  };
+  auto message_of = [](const std::filesystem::path& p) -> std::string {
+    try {
+      read_ppf_model(p);
+    } catch (const ParseError& e) {
+      return e.what();
+    }
+    return "no ParseError";
+  };
+  std::string v7 = bytes;
+  v7[4] = 7;
+  const std::string version = message_of(write("v7.rpkp", v7));
+  EXPECT_NE(version.find("version 7"), std::string::npos) << version;
+  EXPECT_NE(version.find("v7.rpkp"), std::string::npos) << version;
+  const std::string truncated = message_of(write("trunc.rpkp", bytes.substr(0, bytes.size() - 13)));
+  EXPECT_NE(truncated.find("truncated"), std::string::npos) << truncated;
+  EXPECT_NE(truncated.find("trunc.rpkp"), std::string::npos) << truncated;
+  const std::string magic = message_of(write("magic.rpkp", "RPKM" + bytes.substr(4)));
+  EXPECT_NE(magic.find("RPKP"), std::string::npos) << magic;
+  // A hash entry pointing past the model points (first entry's point index, just after the entry count).
+  const std::size_t entries_at = bytes.size() - 4 - model.entries.size() * 8;
+  std::string bad = bytes;
+  const std::uint32_t huge = 0xffffff00u;
+  std::memcpy(bad.data() + entries_at, &huge, 4);
+  const std::string corrupt = message_of(write("corrupt.rpkp", bad));
+  EXPECT_NE(corrupt.find("corrupt"), std::string::npos) << corrupt;
+  EXPECT_THROW(read_ppf_model(dir / "missing.rpkp"), IoError);
+  EXPECT_EQ(read_ppf_model(dir / "nut.rpkp").entries.size(), model.entries.size());
 }
 
 // Stanford bunny scan bun045: the scan frame is the sensor's (scanner on +z); bun.conf maps scan points to

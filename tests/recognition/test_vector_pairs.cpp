@@ -2,6 +2,9 @@
 #include <fstream>
 #include <gtest/gtest.h>
 #include "recognition/internal/pose_clustering.hpp"
+#include "recognition/internal/sphere_shell.hpp"
+#include "recognition/vector_pair_vote_clustering.hpp"
+#include "rpk/search/kd_tree.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/core/random.hpp"
 #include "rpk/recognition/vector_pair_model.hpp"
@@ -189,6 +192,65 @@ TEST(PoseClustering, RecoversKnownPosesByWeight) {
   EXPECT_TRUE(internal::cluster_poses({}, s).empty());
   s.translation_cell = 0.0;
   EXPECT_THROW(internal::cluster_poses(votes, s), InvalidArgument);
+}
+
+// The indexed clustering used by the vector-pair detector gives exactly the clusters of the shared
+// cluster_poses: 3 true poses with 0.15 rad / 8 mm noise (many seeds per cell, so the lowest-index rule
+// matters), 3000 random votes, mixed weights.
+TEST(PoseClustering, IndexedClusteringEqualsTheSharedOne) {
+  Rng rng(11);
+  std::vector<internal::PoseVote> votes;
+  for (int i = 0; i < 6000; ++i) {
+    Isometry3d T = Isometry3d::Identity();
+    if (i % 2 == 0) {
+      const int k = int(rng.uniform_int(0, 2));
+      T.linear() = so3_exp(Eigen::Vector3d(0.7 * k, -0.4, 0.2 * k)) *
+                   so3_exp(Eigen::Vector3d(rng.normal(0, 0.15), rng.normal(0, 0.15), rng.normal(0, 0.15)));
+      T.translation() = Eigen::Vector3d(0.05 * k, 0.02, 0.0) +
+                        Eigen::Vector3d(rng.normal(0, 0.008), rng.normal(0, 0.008), rng.normal(0, 0.008));
+    } else {
+      T.linear() = so3_exp(Eigen::Vector3d(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3)));
+      T.translation() = Eigen::Vector3d(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.05, 0.05));
+    }
+    votes.push_back({T, i % 3 == 0 ? 0.5f : 1.0f});
+  }
+  internal::PoseClusteringSettings s;
+  s.translation_cell = 0.01;
+  s.rotation_radius = 0.35;
+  s.max_clusters = 100;
+  const auto shared = internal::cluster_poses(votes, s);
+  const auto indexed = internal::cluster_poses_indexed(votes, s);
+  ASSERT_GE(shared.size(), 50u);
+  ASSERT_EQ(indexed.size(), shared.size());
+  for (std::size_t k = 0; k < shared.size(); ++k) {
+    EXPECT_EQ(indexed[k].votes, shared[k].votes) << k;
+    EXPECT_EQ(indexed[k].weight, shared[k].weight) << k;
+    EXPECT_TRUE(indexed[k].T_scene_model.matrix() == shared[k].T_scene_model.matrix()) << k;
+  }
+  EXPECT_TRUE(internal::cluster_poses_indexed({}, s).empty());
+  s.rotation_radius = 0.0;
+  EXPECT_THROW(internal::cluster_poses_indexed(votes, s), InvalidArgument);
+}
+
+// Both shells from one radius search are the lists (and orders) of two separate shell searches.
+TEST(SphereShell, BothShellsFromOneSearchMatchSeparateSearches) {
+  Rng rng(3);
+  PointCloud cloud;
+  for (int i = 0; i < 4000; ++i)
+    cloud.positions.push_back(Vector3f(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(-0.1, 0.1))));
+  const KdTree tree = build_kd_tree(cloud);
+  std::vector<char> valid(cloud.size(), 1);
+  for (std::size_t i = 0; i < valid.size(); i += 7) valid[i] = 0;
+  std::vector<Neighbor> scratch;
+  std::size_t total = 0;
+  for (int k = 0; k < 20; ++k) {
+    const Vector3f P = cloud.positions[std::size_t(k) * 101];
+    const auto [a, b] = internal::sphere_shells(tree, P, 0.45, 0.3, 0.05f, scratch, &valid);
+    EXPECT_EQ(a, internal::sphere_shell(tree, P, 0.45, 0.05f, scratch, &valid));
+    EXPECT_EQ(b, internal::sphere_shell(tree, P, 0.3, 0.05f, scratch, &valid));
+    total += a.size() + b.size();
+  }
+  EXPECT_GT(total, 2000u);
 }
 
 }  // namespace

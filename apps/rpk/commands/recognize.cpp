@@ -2,9 +2,9 @@
 // ch. 2), with the PPF baseline (Drost et al. 2010) selectable by --method ppf, GRF matching for
 // plane-like parts (ch. 3) by --method grf and per-model strategy switching (GRF or vector pairs by the
 // dominant-normal rate) by --method auto; `strategy` prints each model's rate and choice.
-// train: mesh -> VectorPairTrainSettings -> train_vector_pair_model -> .rpkm; detect: .rpkm + scene ->
-// detect_vector_pairs -> detections.json (+ coloured PLY), or with --method ppf: mesh / cloud models
-// trained at detect time -> detect_ppf; eval: simulated bins -> evaluate_on_bins (PPF via BinDetector).
+// train: mesh -> VectorPairTrainSettings -> train_vector_pair_model -> .rpkm (or --method ppf: train_ppf_model
+// -> .rpkp); detect: .rpkm + scene -> detect_vector_pairs -> detections.json (+ coloured PLY), or with
+// --method ppf: .rpkp models, or mesh / cloud models trained at detect time -> detect_ppf; eval: simulated bins -> evaluate_on_bins (PPF via BinDetector).
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -38,7 +38,7 @@ namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 struct TrainOptions {
-  std::string input, output, name;
+  std::string input, output, name, method = "vp";
   double l1 = 0.0, l2 = 0.0, theta_deg = 90.0, weight = 0.5;
   int viewpoints = 80;
 };
@@ -70,11 +70,13 @@ struct EvalOptions {
   VerificationFlags verification;
 };
 
-bool has_rpkm_extension(const std::string& path) {
+bool has_extension(const std::string& path, const std::string& wanted) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".rpkm";
+  return ext == wanted;
 }
+bool has_rpkm_extension(const std::string& path) { return has_extension(path, ".rpkm"); }
+bool has_rpkp_extension(const std::string& path) { return has_extension(path, ".rpkp"); }
 
 // Model geometry needed after detection (colouring): points in the model frame and the diameter.
 struct ModelGeometry {
@@ -82,7 +84,26 @@ struct ModelGeometry {
   double diameter = 0.0;
 };
 
+// `--method ppf`: the PPF model (Drost et al. 2010) of a mesh or cloud -> .rpkp.
+void run_train_ppf(const TrainOptions& o, const CommonOptions& common) {
+  recognition::PpfTrainSettings s;
+  s.parallel.num_threads = common.threads;
+  const std::string name = o.name.empty() ? std::filesystem::path(o.input).stem().string() : o.name;
+  const io::FileFormatInfo info = io::describe_file(o.input);
+  const recognition::PpfModel m = info.is_mesh ? recognition::train_ppf_model(io::read_mesh(o.input), name, s)
+                                               : recognition::train_ppf_model(io::read_point_cloud(o.input), name, s);
+  recognition::write_ppf_model(o.output, m);
+  if (common.json) {
+    print_json({{"model", name}, {"method", "ppf"}, {"output", o.output}, {"diameter", m.diameter}, {"points", m.cloud.size()},
+                {"pairs", m.pairs()}, {"version", recognition::PpfModel::kVersion}});
+  } else if (!common.quiet) {
+    std::printf("wrote %s: PPF model '%s', diameter %.4g, %zu points, %zu pairs\n", o.output.c_str(), name.c_str(), m.diameter,
+                m.cloud.size(), m.pairs());
+  }
+}
+
 void run_train(const TrainOptions& o, const CommonOptions& common) {
+  if (o.method == "ppf") return run_train_ppf(o, common);
   recognition::VectorPairTrainSettings s;
   s.l1 = o.l1;
   s.l2 = o.l2;
@@ -141,6 +162,8 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
     vts.parallel.num_threads = common.threads;
     for (const auto& p : o.models) {
       const std::string name = std::filesystem::path(p).stem().string();
+      if (has_rpkp_extension(p))
+        throw InvalidArgument("--model " + p + ": a .rpkp file is a trained PPF model; use --method ppf");
       if (has_rpkm_extension(p)) {
         if (o.method == "grf")
           throw InvalidArgument("--model " + p + ": a .rpkm file is a trained vector-pair model; --method grf trains from a mesh "
@@ -180,8 +203,13 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
     ts.parallel.num_threads = common.threads;
     for (const auto& p : o.models) {
       if (has_rpkm_extension(p))
-        throw InvalidArgument("--model " + p + ": a .rpkm file is a trained vector-pair model; --method ppf trains from a mesh or "
-                              "cloud file (PLY/STL/OBJ/PCD), or use --method vp");
+        throw InvalidArgument("--model " + p + ": a .rpkm file is a trained vector-pair model; --method ppf reads a .rpkp (`rpk recognize "
+                              "train --method ppf`) or trains from a mesh or cloud file (PLY/STL/OBJ/PCD), or use --method vp");
+      if (has_rpkp_extension(p)) {  // trained by `rpk recognize train --method ppf`
+        ppf.push_back(recognition::read_ppf_model(p));
+        models.push_back({ppf.back().cloud, ppf.back().diameter});
+        continue;
+      }
       const io::FileFormatInfo info = io::describe_file(p);
       const std::string name = std::filesystem::path(p).stem().string();
       Timer t;
@@ -198,6 +226,8 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
   } else {
     std::vector<recognition::VectorPairModel> vp;
     for (const auto& p : o.models) {
+      if (has_rpkp_extension(p))
+        throw InvalidArgument("--model " + p + ": a .rpkp file is a trained PPF model; use --method ppf (vp needs a .rpkm)");
       if (!has_rpkm_extension(p)) {
         bool is_geometry = false;
         try {
@@ -407,9 +437,13 @@ const RegisterCommand reg("recognize", [](CLI::App& app, CommonOptions& common) 
   auto* sub = app.add_subcommand("recognize", "Object recognition and 6-DoF pose with 3D vector pairs or PPF (train, detect, eval)");
   sub->require_subcommand(1);
   auto to = std::make_shared<TrainOptions>();
-  auto* train = sub->add_subcommand("train", "Train a vector-pair model from a mesh. Example: rpk recognize train part.stl -o part.rpkm");
+  auto* train = sub->add_subcommand("train", "Train a vector-pair (.rpkm) or PPF (--method ppf, .rpkp) model from a mesh or cloud. "
+                                             "Example: rpk recognize train part.stl -o part.rpkm");
   train->add_option("model", to->input, "Model mesh (.ply/.stl/.obj) or cloud with outward normals")->required()->check(CLI::ExistingFile);
-  train->add_option("-o,--output", to->output, "Output .rpkm model")->required();
+  train->add_option("-o,--output", to->output, "Output model: .rpkm (vp) or .rpkp (ppf)")->required();
+  train->add_option("--method", to->method, "Model kind: vp (vector pairs) or ppf (point pair features)")
+      ->check(CLI::IsMember({"vp", "ppf"}))
+      ->capture_default_str();
   train->add_option("--name", to->name, "Model name (default: file stem)");
   train->add_option("--l1", to->l1, "|PQ1| in model units (default 0.45 x diameter)")->check(CLI::PositiveNumber);
   train->add_option("--l2", to->l2, "|PQ2| in model units (default 0.30 x diameter)")->check(CLI::PositiveNumber);
@@ -421,7 +455,7 @@ const RegisterCommand reg("recognize", [](CLI::App& app, CommonOptions& common) 
 
   auto dopt = std::make_shared<DetectOptions>();
   auto* det = sub->add_subcommand("detect", "Detect models in a scene (vp: trained .rpkm; ppf: mesh or cloud). Example: rpk recognize detect --model a.rpkm scene.ply -o det.json");
-  det->add_option("--model", dopt->models, "Model (repeatable): trained .rpkm for vp; mesh or cloud (PLY/STL/OBJ/PCD) for ppf; mesh for grf; mesh or .rpkm for auto")->required()->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->allow_extra_args(false)->check(CLI::ExistingFile);
+  det->add_option("--model", dopt->models, "Model (repeatable): trained .rpkm for vp; trained .rpkp, mesh or cloud (PLY/STL/OBJ/PCD) for ppf; mesh for grf; mesh or .rpkm for auto")->required()->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->allow_extra_args(false)->check(CLI::ExistingFile);
   det->add_option("scene", dopt->scene, "Scene point cloud")->required()->check(CLI::ExistingFile);
   det->add_option("-o,--output", dopt->output, "Detections JSON")->required();
   det->add_option("--apply-ply", dopt->apply_ply, "Write the scene coloured (and labelled) by detection");

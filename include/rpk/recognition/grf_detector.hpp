@@ -64,10 +64,14 @@ struct GrfDetectSettings {
   double min_patch_area = 0.05;     ///< patches smaller than this x a face's area are not matched to it
   double extent_tolerance = 0.15;   ///< a patch longer than (1 + this) x the face along an axis is not that face
   double full_extent = 0.85;        ///< a patch at least this x the face along an axis is centred, else also end-aligned
+  double merged_extent = 2.5;       ///< a patch longer and larger than the face, but at most this x as long along an axis, is
+                                    ///< taken for faces of parts side by side merged into one patch: end-aligned only (1 = off)
   int fallback_directions = 6;      ///< a patch or face without edge directions is tried at this many in-plane angles over pi
   double cluster_translation = 0.1; ///< pose clustering translation radius, fraction of the diameter
   double cluster_rotation = 0.35;   ///< [rad] pose clustering rotation radius
   int max_hypotheses = 25;          ///< clusters refined (ICP + support) per model
+  double duplicate_distance = 0.05; ///< [fraction of the diameter] a cluster whose model points all lie within this of the
+                                    ///< model surface under a heavier cluster is a duplicate (a symmetric part's rotated copy)
   double inlier_distance = 2.0;     ///< support gate in scene voxels
   double inlier_normal_angle = 0.6; ///< [rad] support normal gate
   int icp_iterations = 30;
@@ -80,6 +84,7 @@ struct GrfDetectSettings {
   double plane_min_fraction = 0.02; ///< planes with fewer inliers (share of the scene) end the search
   double plane_min_extent = 1.5;    ///< the floor needs a region larger than this x the largest diameter (internal/bin_structure.hpp)
   int max_planes = 8;               ///< RANSAC planes examined
+  double floor_penetration = 0.1;   ///< [fraction of the diameter] poses reaching deeper below the bin floor are dropped
   bool verify_hypotheses = true;    ///< choose the consistent, collision-free subset (hypothesis_verification.hpp)
   double verification_weight = 0.3; ///< w of the verification cost (collision vs scene consistency)
   std::uint64_t seed = 1;           ///< RANSAC and annealing seed

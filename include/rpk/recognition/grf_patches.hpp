@@ -31,6 +31,7 @@ struct PlanarPatchSettings {
   int neighbors = 12;              ///< region growing: k nearest neighbours
   double normal_angle = 0.2;       ///< [rad] a neighbour joins when its normal is this close to the patch's seed normal
   double plane_distance = 1.5;     ///< neighbour off the seed plane by at most this, in spacings
+  double link_distance = 2.0;      ///< neighbours further apart than this, in spacings, are not linked (parts lying side by side)
   int min_points = 30;             ///< smaller regions are dropped
   double boundary_radius = 2.5;    ///< in-plane neighbourhood of the boundary test, in spacings
   double boundary_gap = 1.5707963; ///< [rad] a point is on the boundary when its neighbours leave a gap this wide

@@ -26,7 +26,9 @@ struct SwitchingSettings {
 
 /// Runs detect_grf for the GRF models and detect_vector_pairs for the others (an empty list is skipped)
 /// and merges: detections by score (highest first), pick order by visibility then distance to the sensor,
-/// counters and times summed. Throws InvalidArgument when both lists are empty, else as the detectors do.
+/// counters and times summed. With both lists and verification on, the detectors skip their own
+/// verification and NMS: one joint verification (with the bin floor test) chooses among all candidates,
+/// then NMS. Throws InvalidArgument when both lists are empty, else as the detectors do.
 DetectResult detect_with_strategy_switching(const PointCloud& scene, const SwitchingModels& models,
                                             const SwitchingSettings& settings = {});
 

@@ -5,8 +5,11 @@
 // sensor (model surface in front of the measured surface = conflict; on it = explained pixels), and
 // physical collision between chosen hypotheses (outer bounding sphere for a quick reject, inner spheres
 // approximating the solid). The two are balanced by the weight w; the subset is optimized greedily and
-// then by simulated annealing with a fixed seed.
+// then by simulated annealing with a fixed seed. With the bin floor known, a hypothesis reaching below it
+// (a leg of a flipped bracket pushed into the floor, hidden behind the part's own visible face) is
+// physically impossible and rejected before the subset search.
 #include <cstdint>
+#include <limits>
 #include <vector>
 #include "rpk/core/point_cloud.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
@@ -25,6 +28,9 @@ struct HypothesisVerificationSettings {
   int annealing_iterations = 2000;  ///< simulated-annealing toggles after the greedy start (0 = greedy only)
   double initial_temperature = 0.05;  ///< as a fraction of the mean visible pixels per hypothesis
   std::uint64_t seed = 1;
+  /// Bin floor as (n, d): n . p + d = 0, unit n toward the side the parts rest on; NaN = unknown (no test)
+  Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
+  double floor_penetration = 0.1;  ///< [fraction of the model diameter] deeper below the floor: rejected
 };
 
 struct HypothesisVerificationResult {
@@ -32,10 +38,16 @@ struct HypothesisVerificationResult {
   std::vector<int> explained_pixels;   ///< per candidate: scene pixels it explains alone
   std::vector<int> conflict_pixels;    ///< per candidate: model pixels in front of the scene surface
   std::vector<int> visible_pixels;     ///< per candidate: model pixels not hidden behind the scene
+  std::vector<double> floor_depth;     ///< per candidate: [scene unit] deepest model point below the floor (0: none)
+  int below_floor = 0;                 ///< candidates rejected for reaching below the floor
   int collisions = 0;                  ///< colliding candidate pairs found
   double cost = 0.0;                   ///< of the accepted subset (lower is better)
   double seconds = 0.0;
 };
+
+/// [unit of the plane] how deep the model's deepest point lies below the plane (n . p + d < 0 side) under
+/// T_scene_model; 0 when every point is on or above it, or when the plane is not finite.
+double depth_below_plane(const PointCloud& model, const Isometry3d& T_scene_model, const Eigen::Vector4f& plane);
 
 /// `model_clouds[d.model_index]` holds each candidate's model points with outward normals (model frame).
 /// Throws InvalidArgument on an empty scene, a model index out of range or a model cloud without normals.

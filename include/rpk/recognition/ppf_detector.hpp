@@ -7,6 +7,7 @@
 // (shared pose clustering, Sec. 3.4), refined by ICP (rpk::registration::icp) and scored by sensor-facing
 // support as in the vector-pair detector. Returns the same DetectResult as detect_vector_pairs.
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 #include "rpk/core/parallel.hpp"
@@ -37,6 +38,7 @@ struct PpfEntry {
 };
 
 struct PpfModel {
+  static constexpr std::uint32_t kVersion = 1;  ///< `.rpkp` file format version
   std::string name;
   double diameter = 0.0;          ///< [model unit] bounding-box diagonal of the model points
   double distance_fraction = 0.0; ///< tau_d used
@@ -56,6 +58,13 @@ PpfModel train_ppf_model(const TriangleMesh& mesh, const std::string& name, cons
 /// Model from a cloud; normals are used when present (assumed outward), else estimated by PCA, made
 /// consistent and flipped to point away from the centroid. Same errors as the mesh version.
 PpfModel train_ppf_model(const PointCloud& cloud, const std::string& name, const PpfTrainSettings& settings = {});
+
+/// `.rpkp`: binary, magic "RPKP", version (PpfModel::kVersion), little-endian payload (parameters,
+/// quantization, model points with normals, hash table), end marker. Atomic write (rpk::io::AtomicFile).
+void write_ppf_model(const std::filesystem::path& path, const PpfModel& model);
+/// Throws IoError on a missing / unreadable file and ParseError naming the file on a wrong magic, another
+/// version, a truncated or an inconsistent file (hash table offsets, point indices).
+PpfModel read_ppf_model(const std::filesystem::path& path);
 
 struct PpfDetectSettings {
   Vector3f sensor_position = Vector3f::Zero();  ///< [scene unit] sensor centre (normal orientation, facing test)

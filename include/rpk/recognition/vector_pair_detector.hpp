@@ -79,6 +79,9 @@ struct DetectResult {
   std::size_t matches = 0;            ///< hash hits over all models
   std::size_t candidates_verified = 0;  ///< hypotheses given to verification (0 when off)
   double verification_seconds = 0.0;
+  /// [s] where the time went (vector pairs and PPF): downsampling, bin structure and normals; triplet / pair
+  /// search, hash lookup and voting; pose clustering; ICP refinement and scoring (verification above)
+  double preparation_seconds = 0.0, matching_seconds = 0.0, clustering_seconds = 0.0, refinement_seconds = 0.0;
   double seconds = 0.0;
   std::string message;                ///< e.g. "no detections: ..."
 };

@@ -80,6 +80,15 @@ class KdTreeT {
   std::size_t hybrid(const Point& query, float radius, std::size_t max_k, Neighbor* out) const;
   /// Radius search into a reused vector (cleared first), sorted by distance.
   void radius(const Point& query, float radius, std::vector<Neighbor>& out) const;
+  /// Hybrid search of a run of queries that lie close together in their order (e.g. Morton or
+  /// spatial_order() order): exactly the answers of hybrid(queries[i], radius, max_k, ...) for every i, found
+  /// in groups of consecutive queries that share one gather of the nearby points (far cheaper than one
+  /// search each when neighbouring queries are a few point spacings apart). Query i's neighbours go to
+  /// out[i * max_k ...] (room for count * max_k), their number to counts[i]. `bound_hints` (optional, squared
+  /// [m^2]): per query, a guess of its max_k-th neighbour's squared distance; any value is safe (a wrong
+  /// one only costs time), a tight one saves work. Single-threaded: call it per slice from each thread.
+  void hybrid_coherent(const Point* queries, std::size_t count, float radius, std::size_t max_k, Neighbor* out,
+                       std::uint32_t* counts, const float* bound_hints = nullptr) const;
 
   /// Batched, parallel versions. Deterministic for any thread count. knn_batch over the indexed points
   /// themselves (a bitwise copy of points()) takes the faster knn_self path.

@@ -194,6 +194,12 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
         floor = 0;
       }
       out.floor_plane = floor;
+      if (floor >= 0) {  // oriented toward the sensor (else toward the scene centroid: parts lie above the floor)
+        const Plane& f = planes[std::size_t(floor)];
+        const Vector3f ref = have_sensor ? s.sensor_position : centroid;
+        const float sign = f.normal.dot(ref) + f.offset >= 0.0f ? 1.0f : -1.0f;
+        out.floor << sign * f.normal, sign * f.offset;
+      }
       Vector3f up = floor >= 0 ? planes[std::size_t(floor)].normal
                                : (have_sensor ? (s.sensor_position - centroid).normalized() : planes[0].normal);
       // The floor's patches smaller than floor_keep_fraction x min_extent are kept: they are seen through

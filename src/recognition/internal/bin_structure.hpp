@@ -44,6 +44,8 @@ struct BinStructureResult {
   std::vector<std::size_t> keep;  ///< indices of the points off the bin structure, ascending
   std::size_t removed = 0;        ///< points removed
   int floor_plane = -1;           ///< index of the plane taken as the floor (outline rule), -1 = none
+  /// The floor as (n, d) with n . p + d = 0 and n toward the sensor (the side the parts rest on); NaN = none
+  Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
   int planes = 0;                 ///< RANSAC planes found
 };
 
@@ -54,8 +56,7 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
 /// detector's plane settings (plane_distance in scene voxels, plane_min_extent in model diameters,
 /// plane_min_fraction, max_planes, seed, sensor_position). Returns the number of points removed.
 template <class DetectorSettings>
-std::size_t remove_bin_structure_from(PointCloud& scene, const DetectorSettings& s, float voxel_size,
-                                      double largest_diameter) {
+BinStructureSettings bin_structure_settings_from(const DetectorSettings& s, float voxel_size, double largest_diameter) {
   BinStructureSettings bss;
   bss.plane_distance = float(s.plane_distance * voxel_size);
   bss.min_fraction = s.plane_min_fraction;
@@ -64,9 +65,23 @@ std::size_t remove_bin_structure_from(PointCloud& scene, const DetectorSettings&
   bss.max_planes = s.max_planes;
   bss.seed = s.seed;
   bss.sensor_position = s.sensor_position;
-  const BinStructureResult bin = remove_bin_structure(scene, bss);
+  return bss;
+}
+
+/// As remove_bin_structure_from below, and `floor` (may be null) receives BinStructureResult::floor.
+template <class DetectorSettings>
+std::size_t remove_bin_structure_from(PointCloud& scene, const DetectorSettings& s, float voxel_size,
+                                      double largest_diameter, Eigen::Vector4f* floor) {
+  const BinStructureResult bin = remove_bin_structure(scene, bin_structure_settings_from(s, voxel_size, largest_diameter));
+  if (floor) *floor = bin.floor;
   if (bin.removed > 0) scene = select(scene, bin.keep);
   return bin.removed;
+}
+
+template <class DetectorSettings>
+std::size_t remove_bin_structure_from(PointCloud& scene, const DetectorSettings& s, float voxel_size,
+                                      double largest_diameter) {
+  return remove_bin_structure_from(scene, s, voxel_size, largest_diameter, nullptr);
 }
 
 }  // namespace rpk::recognition::internal

@@ -1,5 +1,5 @@
-// Hypothesis verification, non-maximum suppression and pick list shared by detect_vector_pairs and
-// detect_ppf (see detection_selection.hpp).
+// Floor test, hypothesis verification, non-maximum suppression and pick list shared by detect_vector_pairs,
+// detect_ppf and detect_grf (see detection_selection.hpp).
 #include "detection_selection.hpp"
 
 #include <algorithm>
@@ -13,6 +13,12 @@ namespace rpk::recognition::internal {
 
 void select_detections(const PointCloud& scene, std::vector<Detection> candidates, const std::vector<SelectionModel>& models,
                        const SelectionSettings& s, DetectResult& result) {
+  // Physically impossible poses first, so they neither win the NMS below nor enter verification.
+  if (s.floor.allFinite())
+    std::erase_if(candidates, [&](const Detection& d) {
+      const SelectionModel& m = models[std::size_t(d.model_index)];
+      return depth_below_plane(*m.cloud, d.T_scene_model, s.floor) > s.floor_penetration * m.diameter;
+    });
   if (s.verify_hypotheses && !candidates.empty()) {
     std::vector<PointCloud> clouds;
     for (const auto& m : models) clouds.push_back(*m.cloud);
@@ -20,6 +26,8 @@ void select_detections(const PointCloud& scene, std::vector<Detection> candidate
     hv.sensor_position = s.sensor_position;
     hv.weight = s.verification_weight;
     hv.seed = s.seed;
+    hv.floor = s.floor;
+    hv.floor_penetration = s.floor_penetration;
     const HypothesisVerificationResult v = verify_hypotheses(scene, candidates, clouds, hv);
     std::vector<Detection> kept;
     for (int i : v.accepted) {

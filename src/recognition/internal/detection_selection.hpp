@@ -1,7 +1,9 @@
 #pragma once
-// Final selection of detections shared by the vector-pair detector and the PPF baseline: optional
-// hypothesis verification (thesis seed 003, chapter 5) over all models' candidates, non-maximum
-// suppression by centre distance, and the pick list (most exposed first, then nearer the sensor).
+// Final selection of detections shared by the vector-pair detector and the PPF baseline: candidates
+// reaching below the bin floor dropped (when the floor is known), optional hypothesis verification (thesis
+// seed 003, chapter 5) over all models' candidates, non-maximum suppression by centre distance, and the
+// pick list (most exposed first, then nearer the sensor).
+#include <limits>
 #include <vector>
 #include "rpk/core/point_cloud.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
@@ -21,6 +23,9 @@ struct SelectionSettings {
   std::uint64_t seed = 1;
   Vector3f sensor_position = Vector3f::Zero();
   double nms_distance = 0.4;  ///< [fraction of the smaller diameter]
+  /// Bin floor (n, d), n toward the parts (BinStructureResult::floor); NaN = unknown: no floor test
+  Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
+  double floor_penetration = 0.1;  ///< [fraction of the model diameter] candidates deeper below the floor are dropped
 };
 
 /// Fills result.detections, result.pick_order and (when verifying) candidates_verified and
