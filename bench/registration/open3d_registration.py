@@ -105,7 +105,10 @@ def prepare_colored(outdir, rng):
 
 # Large scales: the room views of make_room_views (exact poses), voxel-filtered to ~10k, ~100k and ~1M
 # points; (scale name, voxel [m], pairs of consecutive views used, perturbations per pair).
-ROOM_SCALES = [("10k", 0.075, 10, 2), ("100k", 0.027, 10, 2), ("1M", 0.010, 10, 1)]
+ROOM_SCALES = [("10k", 0.075, 10, 2), ("100k", 0.027, 10, 2), ("1M", 0.010, 10, 2)]
+# The 1M pairs had one perturbation at first; their second ones are drawn from a seed of their own so that
+# the first ones (and every other pair) stay as they were.
+LATE_PERTURBATION_SEED = {"1M": 17}
 ROOM_GATE = 0.05
 
 
@@ -126,6 +129,7 @@ def prepare_room(outdir, rng):
     views = read_room_views(os.path.join(room, "views.txt"))
     pairs = []
     for scale, voxel, count, reps in ROOM_SCALES:
+        late_rng = np.random.default_rng(LATE_PERTURBATION_SEED[scale]) if scale in LATE_PERTURBATION_SEED else None
         paths = []
         for name, _ in views[:count + 1]:
             path = os.path.join(room, f"{name}_{scale}.ply")
@@ -141,7 +145,8 @@ def prepare_room(outdir, rng):
             for k in range(reps):
                 pairs.append({"name": f"room{b}->{a}@{scale}#{k}", "kind": "local_large", "scale": scale, "overlap": 1.0,
                               "source": paths[b], "target": paths[a], "max_distance": ROOM_GATE,
-                              "init": (perturbation(rng, 0.75, 0.015) @ gt).flatten().tolist(), "gt": gt.flatten().tolist()})
+                              "init": (perturbation(late_rng if late_rng is not None and k > 0 else rng, 0.75, 0.015) @ gt)
+                              .flatten().tolist(), "gt": gt.flatten().tolist()})
     return pairs
 
 

@@ -15,54 +15,10 @@
 #include <unordered_map>
 #include "rpk/core/error.hpp"
 #include "rpk/core/parallel.hpp"
+#include "recognition/internal/pose_cluster_parts.hpp"
 
 namespace rpk::recognition::internal {
 namespace {
-
-struct Cell {
-  int x, y, z;
-  bool operator==(const Cell& o) const { return x == o.x && y == o.y && z == o.z; }
-};
-struct CellHash {
-  std::size_t operator()(const Cell& c) const {
-    return std::size_t(std::uint64_t(std::uint32_t(c.x)) * 73856093u ^ std::uint64_t(std::uint32_t(c.y)) * 19349663u ^
-                       std::uint64_t(std::uint32_t(c.z)) * 83492791u);
-  }
-};
-
-Cell cell_of(const Eigen::Vector3d& t, double cell) {
-  return {int(std::floor(t.x() / cell)), int(std::floor(t.y() / cell)), int(std::floor(t.z() / cell))};
-}
-
-// Running weighted sums of one cluster around its seed.
-struct Accumulator {
-  Eigen::Quaterniond q_seed;
-  Eigen::Vector3d t_seed;
-  Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
-  Eigen::Vector3d t_sum = Eigen::Vector3d::Zero();
-  double weight = 0.0;
-  int votes = 0;
-
-  void add(const Eigen::Quaterniond& q_in, const Eigen::Vector3d& t, double w) {
-    Eigen::Quaterniond q = q_in;
-    if (q.dot(q_seed) < 0.0) q.coeffs() = -q.coeffs();  // q and -q are the same rotation
-    q_sum += w * q.coeffs();
-    t_sum += w * t;
-    weight += w;
-    ++votes;
-  }
-  PoseCluster mean() const {
-    PoseCluster c;
-    Eigen::Quaterniond q;
-    q.coeffs() = q_sum.norm() > 0.0 ? Eigen::Vector4d(q_sum.normalized()) : q_seed.coeffs();
-    c.T_scene_model = Isometry3d::Identity();
-    c.T_scene_model.linear() = q.normalized().toRotationMatrix();
-    c.T_scene_model.translation() = weight > 0.0 ? Eigen::Vector3d(t_sum / weight) : t_seed;
-    c.weight = weight;
-    c.votes = votes;
-    return c;
-  }
-};
 
 // Poses of the members of one cell, contiguous, with their vote indices ascending.
 struct CellMembers {
@@ -90,12 +46,12 @@ std::vector<PoseCluster> cluster_poses_indexed(const std::vector<PoseVote>& vote
   const std::size_t n = votes.size();
   std::vector<Eigen::Quaterniond> q(n);
   std::vector<std::uint32_t> cell_id(n);
-  std::unordered_map<Cell, std::uint32_t, CellHash> id_of;
-  std::vector<Cell> cells;
+  std::unordered_map<VoteCell, std::uint32_t, VoteCellHash> id_of;
+  std::vector<VoteCell> cells;
   std::vector<double> cell_weight;
   for (std::size_t i = 0; i < n; ++i) {
     q[i] = Eigen::Quaterniond(votes[i].T_scene_model.linear()).normalized();
-    const Cell c = cell_of(votes[i].T_scene_model.translation(), cell);
+    const VoteCell c = cell_of(votes[i].T_scene_model.translation(), cell);
     const auto [it, added] = id_of.try_emplace(c, std::uint32_t(cells.size()));
     if (added) {
       cells.push_back(c);
@@ -153,7 +109,7 @@ std::vector<PoseCluster> cluster_poses_indexed(const std::vector<PoseVote>& vote
           }
     }
   };
-  std::vector<Accumulator> acc;
+  std::vector<ClusterSums> acc;
   for (std::uint32_t i : order) {
     const Eigen::Vector3d& t = votes[i].T_scene_model.translation();
     std::uint32_t best = std::uint32_t(-1);
@@ -167,7 +123,7 @@ std::vector<PoseCluster> cluster_poses_indexed(const std::vector<PoseVote>& vote
     });
     if (best == std::uint32_t(-1)) {
       best = std::uint32_t(acc.size());
-      Accumulator a;
+      ClusterSums a;
       a.q_seed = q[i];
       a.t_seed = t;
       acc.push_back(a);
@@ -196,16 +152,16 @@ std::vector<PoseCluster> cluster_poses_indexed(const std::vector<PoseVote>& vote
         std::vector<std::pair<std::uint64_t, std::uint32_t>> found;  // (cell nesting position, vote index), vote
         for (std::size_t k = b; k < e; ++k) {
           const PoseCluster& g = greedy[k];
-          Accumulator a;
+          ClusterSums a;
           a.q_seed = Eigen::Quaterniond(g.T_scene_model.linear()).normalized();
           a.t_seed = g.T_scene_model.translation();
-          const Cell c0 = cell_of(a.t_seed, cell);
+          const VoteCell c0 = cell_of(a.t_seed, cell);
           found.clear();
           for_buckets_around(a.q_seed, [&](std::size_t bucket) {
             const CellMembers& m = members[bucket];
             for (std::size_t j = 0; j < m.index.size(); ++j) {
               if (!close(m.t[j], m.q[j], a.t_seed, a.q_seed)) continue;
-              const Cell& c = cells[cell_id[m.index[j]]];  // within one cell of c0: the distance is < cell
+              const VoteCell& c = cells[cell_id[m.index[j]]];  // within one cell of c0: the distance is < cell
               const std::uint64_t pos = std::uint64_t((c.x - c0.x + 1) * 9 + (c.y - c0.y + 1) * 3 + (c.z - c0.z + 1));
               found.push_back({(pos << 32) | m.index[j], std::uint32_t(j)});
             }

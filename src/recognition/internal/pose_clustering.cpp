@@ -6,6 +6,7 @@
 // recovered) and near-duplicate clusters are suppressed. Rotations are averaged as sign-aligned,
 // weighted quaternion sums (a good approximation of the chordal mean for tight clusters).
 #include "recognition/internal/pose_clustering.hpp"
+#include "recognition/internal/pose_cluster_parts.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,53 +18,6 @@
 #include "rpk/core/error.hpp"
 
 namespace rpk::recognition::internal {
-namespace {
-
-struct Cell {
-  int x, y, z;
-  bool operator==(const Cell& o) const { return x == o.x && y == o.y && z == o.z; }
-};
-struct CellHash {
-  std::size_t operator()(const Cell& c) const {
-    return std::size_t(std::uint64_t(std::uint32_t(c.x)) * 73856093u ^ std::uint64_t(std::uint32_t(c.y)) * 19349663u ^
-                       std::uint64_t(std::uint32_t(c.z)) * 83492791u);
-  }
-};
-
-Cell cell_of(const Eigen::Vector3d& t, double cell) {
-  return {int(std::floor(t.x() / cell)), int(std::floor(t.y() / cell)), int(std::floor(t.z() / cell))};
-}
-
-struct Accumulator {
-  Eigen::Quaterniond q_seed;
-  Eigen::Vector3d t_seed;
-  Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
-  Eigen::Vector3d t_sum = Eigen::Vector3d::Zero();
-  double weight = 0.0;
-  int votes = 0;
-
-  void add(const Eigen::Quaterniond& q_in, const Eigen::Vector3d& t, double w) {
-    Eigen::Quaterniond q = q_in;
-    if (q.dot(q_seed) < 0.0) q.coeffs() = -q.coeffs();
-    q_sum += w * q.coeffs();
-    t_sum += w * t;
-    weight += w;
-    ++votes;
-  }
-  PoseCluster mean() const {
-    PoseCluster c;
-    Eigen::Quaterniond q;
-    q.coeffs() = q_sum.norm() > 0.0 ? Eigen::Vector4d(q_sum.normalized()) : q_seed.coeffs();
-    c.T_scene_model = Isometry3d::Identity();
-    c.T_scene_model.linear() = q.normalized().toRotationMatrix();
-    c.T_scene_model.translation() = weight > 0.0 ? Eigen::Vector3d(t_sum / weight) : t_seed;
-    c.weight = weight;
-    c.votes = votes;
-    return c;
-  }
-};
-
-}  // namespace
 
 std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const PoseClusteringSettings& s) {
   if (!(s.translation_cell > 0.0))
@@ -77,9 +31,9 @@ std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const
 
   const std::size_t n = votes.size();
   std::vector<Eigen::Quaterniond> q(n);
-  std::vector<Cell> vc(n);
-  std::unordered_map<Cell, std::vector<std::uint32_t>, CellHash> grid;  // translation voting grid
-  std::unordered_map<Cell, double, CellHash> cell_weight;
+  std::vector<VoteCell> vc(n);
+  std::unordered_map<VoteCell, std::vector<std::uint32_t>, VoteCellHash> grid;  // translation voting grid
+  std::unordered_map<VoteCell, double, VoteCellHash> cell_weight;
   for (std::size_t i = 0; i < n; ++i) {
     q[i] = Eigen::Quaterniond(votes[i].T_scene_model.linear()).normalized();
     vc[i] = cell_of(votes[i].T_scene_model.translation(), cell);
@@ -99,11 +53,11 @@ std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const
                    const Eigen::Quaterniond& qb) { return (ta - tb).squaredNorm() < r2 && std::abs(qa.dot(qb)) >= cos_half; };
 
   // Greedy pass: seeds indexed by their translation cell.
-  std::vector<Accumulator> acc;
-  std::unordered_map<Cell, std::vector<std::uint32_t>, CellHash> seeds;
+  std::vector<ClusterSums> acc;
+  std::unordered_map<VoteCell, std::vector<std::uint32_t>, VoteCellHash> seeds;
   for (std::uint32_t i : order) {
     const Eigen::Vector3d& t = votes[i].T_scene_model.translation();
-    const Cell c = vc[i];
+    const VoteCell c = vc[i];
     std::uint32_t best = std::uint32_t(-1);
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
@@ -115,7 +69,7 @@ std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const
         }
     if (best == std::uint32_t(-1)) {
       best = std::uint32_t(acc.size());
-      Accumulator a;
+      ClusterSums a;
       a.q_seed = q[i];
       a.t_seed = t;
       acc.push_back(a);
@@ -133,10 +87,10 @@ std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const
   std::vector<PoseCluster> refined;
   refined.reserve(greedy.size());
   for (const auto& g : greedy) {
-    Accumulator a;
+    ClusterSums a;
     a.q_seed = Eigen::Quaterniond(g.T_scene_model.linear()).normalized();
     a.t_seed = g.T_scene_model.translation();
-    const Cell c = cell_of(a.t_seed, cell);
+    const VoteCell c = cell_of(a.t_seed, cell);
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
