@@ -5,7 +5,6 @@ rpk_add_module(recognition
     vector_pair_training.cpp
     vector_pair_model_file.cpp
     vector_pair_detector.cpp
-    vector_pair_vote_clustering.cpp
     pose_error.cpp
     internal/pose_clustering.cpp
     internal/bin_structure.cpp

@@ -17,7 +17,6 @@
 #include "internal/pose_clustering.hpp"
 #include "internal/sphere_shell.hpp"
 #include "internal/strided_indices.hpp"
-#include "vector_pair_vote_clustering.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/core/random.hpp"
 #include "rpk/core/timer.hpp"
@@ -246,7 +245,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
     pcs.translation_cell = cell;
     pcs.rotation_radius = s.rotation_cluster;
     pcs.max_clusters = s.max_hypotheses * 4;
-    std::vector<internal::PoseCluster> all_clusters = internal::cluster_poses_indexed(votes, pcs, s.parallel.num_threads);
+    std::vector<internal::PoseCluster> all_clusters = internal::cluster_poses(votes, pcs, s.parallel.num_threads);
     // At most a few rotations per location: a rotationally symmetric part otherwise fills every slot
     // with rotated copies of itself and hides the other instances.
     std::vector<internal::PoseCluster> clusters;

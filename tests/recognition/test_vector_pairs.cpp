@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 #include "recognition/internal/pose_clustering.hpp"
 #include "recognition/internal/sphere_shell.hpp"
-#include "recognition/vector_pair_vote_clustering.hpp"
+#include "pose_clustering_reference.hpp"
 #include "rpk/search/kd_tree.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/core/random.hpp"
@@ -194,10 +194,10 @@ TEST(PoseClustering, RecoversKnownPosesByWeight) {
   EXPECT_THROW(internal::cluster_poses(votes, s), InvalidArgument);
 }
 
-// The indexed clustering used by the vector-pair detector gives exactly the clusters of the shared
-// cluster_poses: 3 true poses with 0.15 rad / 8 mm noise (many seeds per cell, so the lowest-index rule
+// The rotation-indexed clustering (internal::cluster_poses) gives exactly the clusters of the plain greedy
+// loop (reference_cluster_poses): 3 true poses with 0.15 rad / 8 mm noise (many seeds per cell, so the lowest-index rule
 // matters), 3000 random votes, mixed weights.
-TEST(PoseClustering, IndexedClusteringEqualsTheSharedOne) {
+TEST(PoseClustering, IndexedClusteringEqualsThePlainGreedyLoop) {
   Rng rng(11);
   std::vector<internal::PoseVote> votes;
   for (int i = 0; i < 6000; ++i) {
@@ -218,8 +218,8 @@ TEST(PoseClustering, IndexedClusteringEqualsTheSharedOne) {
   s.translation_cell = 0.01;
   s.rotation_radius = 0.35;
   s.max_clusters = 100;
-  const auto shared = internal::cluster_poses(votes, s);
-  const auto indexed = internal::cluster_poses_indexed(votes, s);
+  const auto shared = internal::reference_cluster_poses(votes, s);
+  const auto indexed = internal::cluster_poses(votes, s, 2);
   ASSERT_GE(shared.size(), 50u);
   ASSERT_EQ(indexed.size(), shared.size());
   for (std::size_t k = 0; k < shared.size(); ++k) {
@@ -227,9 +227,9 @@ TEST(PoseClustering, IndexedClusteringEqualsTheSharedOne) {
     EXPECT_EQ(indexed[k].weight, shared[k].weight) << k;
     EXPECT_TRUE(indexed[k].T_scene_model.matrix() == shared[k].T_scene_model.matrix()) << k;
   }
-  EXPECT_TRUE(internal::cluster_poses_indexed({}, s).empty());
+  EXPECT_TRUE(internal::cluster_poses({}, s).empty());
   s.rotation_radius = 0.0;
-  EXPECT_THROW(internal::cluster_poses_indexed(votes, s), InvalidArgument);
+  EXPECT_THROW(internal::cluster_poses(votes, s), InvalidArgument);
 }
 
 // Both shells from one radius search are the lists (and orders) of two separate shell searches.

@@ -1,7 +1,7 @@
 #pragma once
-// Pieces shared by the two pose clusterings (internal::cluster_poses and vector pairs' rotation-indexed
-// cluster_poses_indexed, which must give the same clusters): the translation grid cell of a vote and the
-// running weighted sums of one cluster around its seed (sign-aligned quaternion sum, weighted translation).
+// Pieces shared by internal::cluster_poses and the plain greedy loop the tests compare it with (they must
+// give the same clusters): the translation grid cell of a vote and the running weighted sums of one
+// cluster around its seed (sign-aligned quaternion sum, weighted translation).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>

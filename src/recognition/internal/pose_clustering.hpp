@@ -1,6 +1,6 @@
 #pragma once
 // Pose clustering of voted rigid transforms, shared by the vector-pair detector (thesis seed 003,
-// chapter 2: translation voting grid + rotation clustering) and the PPF baseline (Drost et al. 2010,
+// chapter 2: translation voting grid + rotation clustering), GRF and the PPF baseline (Drost et al. 2010,
 // pose clustering): votes whose translations and rotations are close are grouped, each group averaged.
 #include <vector>
 #include "rpk/core/transforms.hpp"
@@ -25,8 +25,13 @@ struct PoseClusteringSettings {
 };
 
 /// Groups votes whose translations and rotations are close; returns clusters by weight (desc),
-/// each pose the weighted average of its members. Deterministic.
+/// each pose the weighted average of its members. Greedy seeding in order of translation-cell density,
+/// with the seeds indexed by rotation (a grid over the quaternion's vector part whose step is the chord of
+/// the rotation radius), so a vote meets only seeds of nearby rotation; the re-gathering around each mean
+/// runs on `num_threads` (0 = all). Deterministic: the same clusters for any thread count (tested against
+/// the plain greedy loop in tests/recognition/pose_clustering_reference.cpp).
 /// Throws InvalidArgument when translation_cell <= 0 or rotation_radius <= 0.
-std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const PoseClusteringSettings& s);
+std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const PoseClusteringSettings& s,
+                                       int num_threads = 1);
 
 }  // namespace rpk::recognition::internal
