@@ -68,20 +68,19 @@ BinStructureSettings bin_structure_settings_from(const DetectorSettings& s, floa
   return bss;
 }
 
-/// As remove_bin_structure_from below, and `floor` (may be null) receives BinStructureResult::floor.
+/// Bin structure removed from `scene` in place, only when a floor is found: a scene without a floor (a range
+/// scan of a single object, or a scene whose table was already cut away) has no bin, and the outline rule
+/// would otherwise take every planar patch reaching the cloud's outline for a rim (it removed 517 of 582
+/// points of a Stanford bunny scan). `floor` (may be null) receives BinStructureResult::floor (NaN when
+/// none). Returns the number of points removed.
 template <class DetectorSettings>
 std::size_t remove_bin_structure_from(PointCloud& scene, const DetectorSettings& s, float voxel_size,
-                                      double largest_diameter, Eigen::Vector4f* floor) {
+                                      double largest_diameter, Eigen::Vector4f* floor = nullptr) {
   const BinStructureResult bin = remove_bin_structure(scene, bin_structure_settings_from(s, voxel_size, largest_diameter));
   if (floor) *floor = bin.floor;
-  if (bin.removed > 0) scene = select(scene, bin.keep);
+  if (bin.floor_plane < 0 || bin.removed == 0) return 0;
+  scene = select(scene, bin.keep);
   return bin.removed;
-}
-
-template <class DetectorSettings>
-std::size_t remove_bin_structure_from(PointCloud& scene, const DetectorSettings& s, float voxel_size,
-                                      double largest_diameter) {
-  return remove_bin_structure_from(scene, s, voxel_size, largest_diameter, nullptr);
 }
 
 }  // namespace rpk::recognition::internal
