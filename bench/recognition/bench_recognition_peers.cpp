@@ -13,7 +13,10 @@
 // One JSON line per run goes to --out, a summary table to stdout.
 //
 // Usage: bench_recognition_peers [--datasets bunny,bins,milk] [--methods vp,ppf,ppf_hv,opencv,pcl] [--bins N]
-//        [--first-seed S] [--types a,b] [--threads T] [--out FILE]
+//        [--first-seed S] [--types a,b] [--threads T] [--repeat R] [--vp key=value,...] [--out FILE]
+// --repeat runs every (scene, model, method) R times, the methods interleaved, and reports the median time
+// (the machine's load varies by tens of percent between seconds). --vp overrides vector-pair detection
+// settings for tuning, e.g. --vp max_hypotheses=10,scene_voxel=0.03.
 #include <omp.h>
 
 #include <opencv2/core.hpp>
@@ -276,6 +279,29 @@ void train_all(ModelData& m, const std::set<std::string>& methods, int threads) 
 
 // ---- methods -----------------------------------------------------------------------------------------
 
+// --vp overrides, applied to DetectSettings by name.
+std::map<std::string, double> vp_overrides;
+
+void apply_vp_overrides(DetectSettings& s) {
+  for (const auto& [k, v] : vp_overrides) {
+    if (k == "scene_voxel") s.scene_voxel = v;
+    else if (k == "curvature_fraction") s.curvature_fraction = v;
+    else if (k == "max_reference_points") s.max_reference_points = int(v);
+    else if (k == "candidates_per_shell") s.candidates_per_shell = int(v);
+    else if (k == "q2_per_q1") s.q2_per_q1 = int(v);
+    else if (k == "max_bucket") s.max_bucket = int(v);
+    else if (k == "max_occurrence") s.max_occurrence = v;
+    else if (k == "voting_cells") s.voting_cells = int(v);
+    else if (k == "max_hypotheses") s.max_hypotheses = int(v);
+    else if (k == "icp_iterations") s.icp_iterations = int(v);
+    else if (k == "icp_coarse_points") s.icp_coarse_points = int(v);
+    else if (k == "initial_support_fraction") s.initial_support_fraction = v;
+    else if (k == "rotation_cluster") s.rotation_cluster = v;
+    else if (k == "translation_cell") s.translation_cell = v;
+    else throw std::invalid_argument("--vp: unknown setting " + k);
+  }
+}
+
 Run run_rpk(const std::string& method, const ModelData& m, const SceneCase& sc, int threads) {
   Run run;
   run.method = method;
@@ -292,6 +318,7 @@ Run run_rpk(const std::string& method, const ModelData& m, const SceneCase& sc, 
     DetectSettings s;
     s.sensor_position = sc.sensor;
     s.parallel.num_threads = threads;
+    apply_vp_overrides(s);
     r = detect_vector_pairs(scene, {m.vp}, s);
   }
   run.seconds = now() - t0;
@@ -397,7 +424,7 @@ fs::path shared_data() {
 int main(int argc, char** argv) {
   std::set<std::string> datasets{"bunny", "bins", "milk"};
   std::vector<std::string> methods{"vp", "ppf", "opencv", "pcl"};
-  int bins = 5, threads = 2;
+  int bins = 5, threads = 2, repeat = 1;
   std::uint64_t first_seed = 1;
   std::vector<std::string> types{"flange", "l_bracket", "hex_nut"};
   std::string out_path = "recognition_peers.jsonl";
@@ -412,6 +439,16 @@ int main(int argc, char** argv) {
     else if (k == "--types") types = split(v);
     else if (k == "--threads") threads = std::stoi(v);
     else if (k == "--out") out_path = v;
+    else if (k == "--repeat") repeat = std::max(1, std::stoi(v));
+    else if (k == "--vp")
+      for (const auto& kv : split(v)) {
+        const auto eq = kv.find('=');
+        if (eq == std::string::npos) {
+          std::cerr << "--vp: expected key=value, got " << kv << "\n";
+          return 2;
+        }
+        vp_overrides[kv.substr(0, eq)] = std::stod(kv.substr(eq + 1));
+      }
     else {
       std::cerr << "unknown flag " << k << "\n";
       return 2;
@@ -503,7 +540,7 @@ int main(int argc, char** argv) {
   }
   for (const auto& [name, m] : models) {
     out << "{\"kind\":\"model\",\"model\":\"" << name << "\",\"diameter\":" << m->diameter << ",\"ppf_points\":" << m->ppf.cloud.size()
-        << ",\"ppf_pairs\":" << m->ppf.pairs();
+        << ",\"ppf_pairs\":" << m->ppf.pairs() << ",\"vp_points\":" << m->vp.cloud.size() << ",\"vp_pairs\":" << m->vp.pairs.size();
     for (const auto& [meth, t] : m->train_seconds) out << ",\"train_" << meth << "\":" << t;
     out << "}\n";
   }
@@ -518,20 +555,33 @@ int main(int argc, char** argv) {
     for (const auto& [mname, inst] : sc.instances) {
       const ModelData& m = model(mname);
       const KdTree tree = build_kd_tree(sc.prepared);
-      for (const auto& meth : methods) {
-        Run run;
-        try {
-          if (meth == "ppf" || meth == "ppf_hv") run = run_rpk(meth, m, sc, threads);
-          else if (meth == "vp") {
-            if (!m.vp_ok) continue;
-            run = run_rpk("vp", m, sc, threads);
-          } else if (meth == "opencv") run = run_opencv(m, sc);
-          else if (meth == "pcl") run = run_pcl(m, sc);
-          else continue;
-        } catch (const std::exception& e) {
-          run.method = meth;
-          run.error = e.what();
+      // Every method R times, interleaved; the last run's result with the median time.
+      std::map<std::string, Run> last;
+      std::map<std::string, std::vector<double>> times;
+      for (int rep = 0; rep < repeat; ++rep)
+        for (const auto& meth : methods) {
+          Run run;
+          try {
+            if (meth == "ppf" || meth == "ppf_hv") run = run_rpk(meth, m, sc, threads);
+            else if (meth == "vp") {
+              if (!m.vp_ok) continue;
+              run = run_rpk("vp", m, sc, threads);
+            } else if (meth == "opencv") run = run_opencv(m, sc);
+            else if (meth == "pcl") run = run_pcl(m, sc);
+            else continue;
+          } catch (const std::exception& e) {
+            run.method = meth;
+            run.error = e.what();
+          }
+          times[meth].push_back(run.seconds);
+          last[meth] = std::move(run);
         }
+      for (const auto& meth : methods) {
+        if (!last.count(meth)) continue;
+        Run run = last[meth];
+        auto& ts = times[meth];
+        std::sort(ts.begin(), ts.end());
+        run.seconds = ts[ts.size() / 2];
         if (sc.dataset == "milk" && run.has_pose) run.fitness = fitness(m, run.best, tree, 0.025 * m.diameter);
         out << "{\"kind\":\"run\",\"dataset\":\"" << sc.dataset << "\",\"scene\":\"" << sc.name << "\",\"model\":\"" << mname
             << "\",\"method\":\"" << meth << "\",\"threads\":" << threads << ",\"seconds\":" << run.seconds

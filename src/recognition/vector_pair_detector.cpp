@@ -140,6 +140,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   refinement.icp.max_correspondence_distance = 3.0 * vs.voxel_size;
   refinement.keep_initial_if_better = true;
   refinement.initial_support_fraction = s.initial_support_fraction;
+  refinement.coarse_points = s.icp_coarse_points;
 
   result.preparation_seconds = timer.seconds();
   std::vector<Detection> candidates;

@@ -864,12 +864,17 @@ std::size_t KdTreeT<Dim>::hybrid(const Point& query, float radius, std::size_t m
 }
 
 template <int Dim>
-void KdTreeT<Dim>::radius(const Point& query, float radius, std::vector<Neighbor>& out) const {
+void KdTreeT<Dim>::radius_unsorted(const Point& query, float radius, std::vector<Neighbor>& out) const {
   out.clear();
   if (!(radius >= 0.0f) || !impl_->searchable(query)) return;
   const float r2 = radius * radius;
   auto gaps = root_gaps<Dim>(impl_->flat, query.data());
   if (lower_bound<Dim>(gaps) <= r2) radius_search<Dim>(impl_->flat, 0, query.data(), gaps, r2, out);
+}
+
+template <int Dim>
+void KdTreeT<Dim>::radius(const Point& query, float radius, std::vector<Neighbor>& out) const {
+  radius_unsorted(query, radius, out);
   sort_neighbors(out);
 }
 

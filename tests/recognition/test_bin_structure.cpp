@@ -271,6 +271,23 @@ TEST(HypothesisRefinement, CoarsePoseConvergesUnderShrinkingGate) {
   EXPECT_FALSE(internal::refine_hypothesis(model, T0, scoring, s, d));
   s.initial_support_fraction = (double(s0) + 0.5) / double(s.min_support);  // threshold s0
   EXPECT_TRUE(internal::refine_hypothesis(model, T0, scoring, s, d));
+
+  // Coarse-to-fine: the schedule on 100 facing points, 3 iterations on 400, lands as close; a pose half a
+  // diameter off is dropped.
+  s.initial_support_fraction = 0.0;
+  s.coarse_points = 100;
+  s.fine_points = 400;
+  s.fine_iterations = 3;
+  s.min_support = 200;
+  ASSERT_GT(internal::facing_indices(model, T0, s.support.sensor_position).size(), 400u);
+  Detection two;
+  ASSERT_TRUE(internal::refine_hypothesis(model, T0, scoring, s, two));
+  EXPECT_LT((two.T_scene_model.translation() - T_gt.translation()).norm(), 5e-4);
+  EXPECT_LT(Eigen::AngleAxisd(two.T_scene_model.linear().transpose() * T_gt.linear()).angle(), 0.01);
+  EXPECT_GT(two.score, 0.9);
+  Isometry3d far = T0;
+  far.translation() += Eigen::Vector3d(0.035, 0.0, 0.0);
+  EXPECT_FALSE(internal::refine_hypothesis(model, far, scoring, s, two));
 }
 
 }  // namespace

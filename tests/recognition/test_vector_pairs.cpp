@@ -214,18 +214,36 @@ TEST(PoseClustering, IndexedClusteringEqualsThePlainGreedyLoop) {
     }
     votes.push_back({T, i % 3 == 0 ? 0.5f : 1.0f});
   }
+  // A second kind of scene: many parts of a few rotations spread over a table (every seed index must
+  // agree with the plain loop on both).
+  std::vector<internal::PoseVote> table;
+  for (int i = 0; i < 6000; ++i) {
+    Isometry3d T = Isometry3d::Identity();
+    const int part = int(rng.uniform_int(0, 39));
+    T.linear() = so3_exp(Eigen::Vector3d(0.0, 0.0, 0.5 * (part % 3))) *
+                 so3_exp(Eigen::Vector3d(rng.normal(0, 0.1), rng.normal(0, 0.1), rng.normal(0, 0.1)));
+    T.translation() = Eigen::Vector3d(0.03 * (part % 8), 0.03 * (part / 8), 0.0) +
+                      Eigen::Vector3d(rng.normal(0, 0.01), rng.normal(0, 0.01), rng.normal(0, 0.004));
+    table.push_back({T, i % 5 == 0 ? 0.5f : 1.0f});
+  }
   internal::PoseClusteringSettings s;
   s.translation_cell = 0.01;
   s.rotation_radius = 0.35;
   s.max_clusters = 100;
-  const auto shared = internal::reference_cluster_poses(votes, s);
-  const auto indexed = internal::cluster_poses(votes, s, 2);
-  ASSERT_GE(shared.size(), 50u);
-  ASSERT_EQ(indexed.size(), shared.size());
-  for (std::size_t k = 0; k < shared.size(); ++k) {
-    EXPECT_EQ(indexed[k].votes, shared[k].votes) << k;
-    EXPECT_EQ(indexed[k].weight, shared[k].weight) << k;
-    EXPECT_TRUE(indexed[k].T_scene_model.matrix() == shared[k].T_scene_model.matrix()) << k;
+  for (const auto* set : {&votes, &table}) {
+    const auto shared = internal::reference_cluster_poses(*set, s);
+    ASSERT_GE(shared.size(), 50u);
+    for (const auto index : {internal::SeedIndex::automatic, internal::SeedIndex::translation_cells, internal::SeedIndex::rotations}) {
+      internal::PoseClusteringSettings si = s;
+      si.index = index;
+      const auto indexed = internal::cluster_poses(*set, si, 2);
+      ASSERT_EQ(indexed.size(), shared.size()) << int(index);
+      for (std::size_t k = 0; k < shared.size(); ++k) {
+        EXPECT_EQ(indexed[k].votes, shared[k].votes) << k << " index " << int(index);
+        EXPECT_EQ(indexed[k].weight, shared[k].weight) << k << " index " << int(index);
+        EXPECT_TRUE(indexed[k].T_scene_model.matrix() == shared[k].T_scene_model.matrix()) << k << " index " << int(index);
+      }
+    }
   }
   EXPECT_TRUE(internal::cluster_poses({}, s).empty());
   s.rotation_radius = 0.0;
@@ -248,6 +266,11 @@ TEST(SphereShell, BothShellsFromOneSearchMatchSeparateSearches) {
     const auto [a, b] = internal::sphere_shells(tree, P, 0.45, 0.3, 0.05f, scratch, &valid);
     EXPECT_EQ(a, internal::sphere_shell(tree, P, 0.45, 0.05f, scratch, &valid));
     EXPECT_EQ(b, internal::sphere_shell(tree, P, 0.3, 0.05f, scratch, &valid));
+    // In the order of a sorted radius search (by distance, then index): only the shell is sorted now.
+    std::vector<std::uint32_t> expected;
+    for (const auto& x : tree.radius(P, 0.45f + 0.05f))
+      if (valid[x.index] && std::abs(std::sqrt(x.squared_distance) - 0.45f) <= 0.05f) expected.push_back(x.index);
+    EXPECT_EQ(a, expected);
     total += a.size() + b.size();
   }
   EXPECT_GT(total, 2000u);

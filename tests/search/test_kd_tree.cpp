@@ -105,6 +105,28 @@ TEST(KdTree, RadiusHitsAtLeastOneTrueNeighbour) {
   }
 }
 
+TEST(KdTree, UnsortedRadiusHoldsTheSameNeighbours) {
+  const auto pts = random_points<3>(3000, 5);
+  KdTree tree(pts);
+  std::vector<Neighbor> unsorted;
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < pts.size(); i += 53) {
+    const auto sorted = tree.radius(pts[i], 0.3f);
+    tree.radius_unsorted(pts[i], 0.3f, unsorted);
+    auto by_index = [](const Neighbor& a, const Neighbor& b) { return a.index < b.index; };
+    std::sort(unsorted.begin(), unsorted.end(), by_index);
+    auto expected = sorted;
+    std::sort(expected.begin(), expected.end(), by_index);
+    ASSERT_EQ(unsorted.size(), expected.size());
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      EXPECT_EQ(unsorted[k].index, expected[k].index);
+      EXPECT_EQ(unsorted[k].squared_distance, expected[k].squared_distance);
+    }
+    total += expected.size();
+  }
+  EXPECT_GT(total, 1000u);
+}
+
 TEST(KdTree, TiesAreBrokenByIndex) {
   // A 2D grid with duplicates: many equal distances; the answer must be the smallest indices.
   std::vector<Eigen::Vector2f> pts;

@@ -22,10 +22,10 @@ struct DetectSettings {
   double curvature_fraction = 0.5;  ///< ... and within this top fraction of scene points by curvature
   int max_reference_points = 300;   ///< P points used (evenly strided over S*)
   int candidates_per_shell = 20;   ///< Q1 scene candidates per P
-  int q2_per_q1 = 2;                ///< Q2 candidates (at angle theta) per (P, Q1)
+  int q2_per_q1 = 1;                ///< Q2 candidates (at angle theta) per (P, Q1)
   double max_occurrence = 0.25;     ///< model pairs with Ph(v) / max Ph above this are not matched (Eq. 2.7)
   bool weight_by_bucket = false;    ///< vote weight 1 / bucket size (else 1 per hash hit)
-  int max_bucket = 64;              ///< model pairs per descriptor key at most (frequent keys thinned evenly)
+  int max_bucket = 16;              ///< model pairs per descriptor key at most (frequent keys thinned evenly)
   double translation_cell = 0.125;  ///< voting cell, fraction of the diameter
   int voting_cells = 40;            ///< heaviest translation cells (with neighbours) passed to rotation clustering
   double rotation_cluster = 0.35;   ///< [rad] rotation clustering radius
@@ -37,6 +37,7 @@ struct DetectSettings {
   int icp_iterations = 30;
   double icp_start_distance = 0.1;  ///< ICP gate at the first iteration, fraction of the diameter (at least 3 scene voxels) ...
   double icp_distance_shrink = 0.85;  ///< ... times this per iteration, down to 3 scene voxels
+  int icp_coarse_points = 150;      ///< ICP first on this many facing model points, then 3 iterations on up to 400 (0 = all at once)
   bool icp_point_to_plane = true;   ///< else point-to-point (does not slide along flat, L-shaped faces)
   double min_score = 0.35;          ///< supported / facing model points to accept
   int min_support = 25;             ///< supported model points to accept

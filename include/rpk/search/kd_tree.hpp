@@ -80,6 +80,8 @@ class KdTreeT {
   std::size_t hybrid(const Point& query, float radius, std::size_t max_k, Neighbor* out) const;
   /// Radius search into a reused vector (cleared first), sorted by distance.
   void radius(const Point& query, float radius, std::vector<Neighbor>& out) const;
+  /// The same neighbours in no particular order (connectivity tests: region growing needs no sort).
+  void radius_unsorted(const Point& query, float radius, std::vector<Neighbor>& out) const;
   /// Hybrid search of a run of queries that lie close together in their order (e.g. Morton or
   /// spatial_order() order): exactly the answers of hybrid(queries[i], radius, max_k, ...) for every i, found
   /// in groups of consecutive queries that share one gather of the nearby points (far cheaper than one

@@ -5,6 +5,7 @@
 #include "bin_structure.hpp"
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include "rpk/core/random.hpp"
 #include "rpk/search/kd_tree.hpp"
 
@@ -59,6 +60,15 @@ std::vector<Eigen::Vector3d> hull_edge_lines(std::vector<Eigen::Vector2d> p) {
   return lines;
 }
 
+// Points with |n.p + d| <= gate.
+std::size_t count_within(const std::vector<float>& x, const std::vector<float>& y, const std::vector<float>& z,
+                         const Vector3f& n, float d, float gate) {
+  const float nx = n.x(), ny = n.y(), nz = n.z();
+  std::uint32_t cnt = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) cnt += std::abs(nx * x[i] + ny * y[i] + nz * z[i] + d) <= gate ? 1u : 0u;
+  return cnt;
+}
+
 }  // namespace
 
 BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStructureSettings& s) {
@@ -105,6 +115,14 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
       for (std::size_t i = 0; i < scene.size(); ++i)
         if (!assigned[i]) pool.push_back(i);
       if (pool.size() < 10) break;
+      // The pool's coordinates side by side: the inlier count below is the hot loop (iterations x pool)
+      // and vectorizes over contiguous arrays.
+      std::vector<float> px(pool.size()), py(pool.size()), pz(pool.size());
+      for (std::size_t k = 0; k < pool.size(); ++k) {
+        px[k] = scene.positions[pool[k]].x();
+        py[k] = scene.positions[pool[k]].y();
+        pz[k] = scene.positions[pool[k]].z();
+      }
       std::size_t best = 0;
       Vector3f best_n = Vector3f::UnitZ();
       float best_d = 0.0f;
@@ -129,8 +147,7 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
         if (n.norm() < 1e-12f) continue;
         n.normalize();
         const float d = -n.dot(a);
-        std::size_t cnt = 0;
-        for (std::size_t i : pool) cnt += std::abs(n.dot(scene.positions[i]) + d) <= gate;
+        const std::size_t cnt = count_within(px, py, pz, n, d, gate);
         if (cnt > best) {
           best = cnt;
           best_n = n;
@@ -153,7 +170,7 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
         while (!stack.empty()) {
           const std::size_t k = stack.back();
           stack.pop_back();
-          tree.radius(scene.positions[k], gap, nb);
+          tree.radius_unsorted(scene.positions[k], gap, nb);
           for (const auto& x : nb)
             if (inlier[x.index] && !seen[x.index]) {
               seen[x.index] = 1;
@@ -242,7 +259,7 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
           const auto& region = planes[p].regions[r];
           bool touches = false;
           for (std::size_t k = 0; k < region.size() && !touches; ++k) {
-            tree.radius(scene.positions[region[k]], wall_gap, nb);
+            tree.radius_unsorted(scene.positions[region[k]], wall_gap, nb);
             for (const auto& x : nb) touches = touches || structure[x.index];
           }
           if (!touches) continue;

@@ -3,8 +3,18 @@
 #include "hypothesis_refinement.hpp"
 #include <cmath>
 #include "rpk/core/parallel.hpp"
+#include "strided_indices.hpp"
 
 namespace rpk::recognition::internal {
+
+std::vector<std::size_t> facing_indices(const PointCloud& model, const Isometry3d& T, const Vector3f& sensor_position) {
+  std::vector<std::size_t> out;
+  const Eigen::Matrix3f R = T.linear().cast<float>();
+  const Vector3f t = T.translation().cast<float>();
+  for (std::size_t i = 0; i < model.size(); ++i)
+    if (faces_sensor(R * model.positions[i] + t, R * model.normals[i], sensor_position)) out.push_back(i);
+  return out;
+}
 
 Support facing_support(const PointCloud& model, const Isometry3d& T, const KdTree& tree, const PointCloud& scene,
                        const SupportSettings& s, std::vector<std::size_t>* facing_idx) {
@@ -15,11 +25,11 @@ Support facing_support(const PointCloud& model, const Isometry3d& T, const KdTre
   for (std::size_t i = 0; i < model.size(); ++i) {
     const Vector3f p = R * model.positions[i] + t;
     const Vector3f n = R * model.normals[i];
-    if (n.dot((s.sensor_position - p).normalized()) <= 0.1f) continue;  // Eq. (2.16): back-facing points are not expected
+    if (!faces_sensor(p, n, s.sensor_position)) continue;
     ++out.facing;
     if (facing_idx) facing_idx->push_back(i);
-    Neighbor nb;
-    if (!tree.nearest(p, nb) || nb.squared_distance > gate2) continue;
+    Neighbor nb;  // bounded by the gate: a far-off model point (wrong pose) costs no more than a near one
+    if (tree.hybrid(p, s.gate, 1, &nb) == 0 || nb.squared_distance > gate2) continue;
     const float c = scene.normals[nb.index].dot(n);
     if ((s.ignore_normal_sign ? std::abs(c) : c) >= s.cos_normal) ++out.supported;  // Eq. (2.17)
   }
@@ -29,15 +39,58 @@ Support facing_support(const PointCloud& model, const Isometry3d& T, const KdTre
 bool refine_hypothesis(const PointCloud& model, const Isometry3d& T0, const ScoringScene& scene, const RefinementSettings& s,
                        Detection& out) {
   std::vector<std::size_t> facing;
-  SupportSettings wide = s.support;
-  wide.gate *= 2.0f;
-  const Support s0 = facing_support(model, T0, scene.tree, scene.cloud, wide, &facing);
-  if (s0.supported < int(s.initial_support_fraction * double(s.min_support)) || facing.size() < 6) return false;
+  if (s.initial_support_fraction > 0.0) {
+    SupportSettings wide = s.support;
+    wide.gate *= 2.0f;
+    const Support s0 = facing_support(model, T0, scene.tree, scene.cloud, wide, &facing);
+    if (s0.supported < int(s.initial_support_fraction * double(s.min_support))) return false;
+  } else {
+    facing = facing_indices(model, T0, s.support.sensor_position);
+  }
+  if (facing.size() < 6) return false;
+  auto evenly = [&](std::size_t k) {
+    if (k == 0 || facing.size() <= k) return facing;
+    std::vector<std::size_t> sub;
+    for (std::size_t i : strided_indices(facing.size(), k)) sub.push_back(facing[i]);
+    return sub;
+  };
   registration::IcpSettings is = s.icp;
   is.initial_guess = T0;
   is.num_threads = 1;
-  const auto icp = registration::icp(select(model, facing), scene.target, is);
+  const PointCloud coarse = select(model, evenly(std::size_t(std::max(0, s.coarse_points))));
+  const bool two_stage = coarse.size() < facing.size();
+  // The gate after k iterations of the schedule.
+  auto gate_after = [&](int k) {
+    return std::max(is.min_correspondence_distance, is.max_correspondence_distance * std::pow(is.distance_shrink_factor, k));
+  };
+  auto coarse_score_low = [&](const Isometry3d& T) {
+    const Support mid = facing_support(coarse, T, scene.tree, scene.cloud, s.support);
+    return double(mid.supported) < s.coarse_reject_fraction * s.min_score * double(mid.facing);
+  };
+  registration::IcpSettings first = is;
+  if (two_stage) first.max_iterations = std::min(is.max_iterations, std::max(1, s.coarse_check_iterations));
+  auto icp = registration::icp(coarse, scene.target, first);
   Isometry3d T = is_finite(icp.T_target_source) ? orthonormalized(icp.T_target_source) : T0;
+  if (two_stage) {
+    if (!icp.converged && first.max_iterations < is.max_iterations) {
+      // Most wrong hypotheses are plain after a few iterations; the rest of the schedule is for the others.
+      if (coarse_score_low(T)) return false;
+      registration::IcpSettings rest = is;
+      rest.initial_guess = T;
+      rest.max_iterations = is.max_iterations - first.max_iterations;
+      rest.max_correspondence_distance = gate_after(first.max_iterations);
+      icp = registration::icp(coarse, scene.target, rest);
+      if (is_finite(icp.T_target_source)) T = orthonormalized(icp.T_target_source);
+    }
+    if (coarse_score_low(T)) return false;
+    registration::IcpSettings fine = is;
+    fine.initial_guess = T;
+    fine.max_correspondence_distance = gate_after(is.max_iterations);
+    fine.distance_shrink_factor = 1.0;
+    fine.max_iterations = s.fine_iterations;
+    icp = registration::icp(select(model, evenly(std::size_t(std::max(0, s.fine_points)))), scene.target, fine);
+    if (is_finite(icp.T_target_source)) T = orthonormalized(icp.T_target_source);
+  }
   Support s1 = facing_support(model, T, scene.tree, scene.cloud, s.support);
   if (s.keep_initial_if_better) {
     // ICP may slide a part along a flat face; keep the initial pose when it is supported better.

@@ -29,6 +29,15 @@ struct SupportSettings {
   bool ignore_normal_sign = false;   ///< ... on |n_scene . n_model| (else the signed dot product)
 };
 
+/// Eq. (2.16): a model point at p with normal n (scene frame) is expected in the scene only when it faces
+/// the sensor; back-facing and grazing points are not.
+inline bool faces_sensor(const Vector3f& p, const Vector3f& n, const Vector3f& sensor_position) {
+  return n.dot((sensor_position - p).normalized()) > 0.1f;
+}
+
+/// Indices of the model points (outward normals, model frame) that face the sensor at pose T.
+std::vector<std::size_t> facing_indices(const PointCloud& model, const Isometry3d& T, const Vector3f& sensor_position);
+
 /// Support of `model` (points with outward normals, model frame) at pose T. Appends the facing model
 /// point indices to facing_idx when given. `tree` is built over `scene`, which has normals.
 Support facing_support(const PointCloud& model, const Isometry3d& T, const KdTree& tree, const PointCloud& scene,
@@ -50,6 +59,17 @@ struct RefinementSettings {
   /// Before ICP, T0 needs this share of min_support within twice the gate. Coarse cluster poses (vector
   /// pairs: often 0.2-0.3 D off) still converge under ICP, so that detector sets 0 (ICP always runs).
   double initial_support_fraction = 0.5;
+  /// Coarse-to-fine ICP: the gate schedule runs on at most coarse_points evenly strided facing points (a
+  /// hundred or two fix a coarse pose as well as all of them), then fine_iterations at the final gate on
+  /// at most fine_points. 0 = one ICP on every facing point.
+  int coarse_points = 0;
+  int coarse_check_iterations = 8;  ///< the coarse score is checked after this many iterations too
+  int fine_points = 400;
+  int fine_iterations = 3;
+  /// After coarse_check_iterations and between the stages, a hypothesis whose coarse points score below
+  /// this share of min_score is dropped: later iterations move a pose by a fraction of the gate and do not
+  /// double its support.
+  double coarse_reject_fraction = 0.5;
 };
 
 /// What every detector derives from its own settings (inlier_distance in scene voxels, inlier_normal_angle,
@@ -63,6 +83,9 @@ RefinementSettings refinement_settings_from(const DetectorSettings& s, float vox
   r.support.cos_normal = float(std::cos(s.inlier_normal_angle));
   r.icp.cost = registration::IcpCost::point_to_plane;
   r.icp.max_iterations = s.icp_iterations;
+  // A pose is judged at 0.1 D; moving it by a hundredth of a voxel changes nothing but the time.
+  r.icp.translation_tolerance = 0.01 * voxel_size;
+  r.icp.rotation_tolerance = 1e-4;
   r.min_score = s.min_score;
   r.min_support = s.min_support;
   return r;

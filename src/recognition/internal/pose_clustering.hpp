@@ -18,17 +18,24 @@ struct PoseCluster {
   int votes = 0;
 };
 
+/// How the seeds and votes are found near a vote (the clusters are the same either way, only the time differs).
+enum class SeedIndex {
+  automatic,          ///< the one with fewer vote pairs in neighbouring buckets
+  translation_cells,  ///< the 27 voting cells around: votes spread over a scene with few rotations
+  rotations,          ///< a grid over the quaternion's vector part: votes piled on few cells, many rotations
+};
+
 struct PoseClusteringSettings {
   double translation_cell = 0.0;  ///< [scene unit] voting cell / translation radius for merging
   double rotation_radius = 0.35;  ///< [rad]
   int max_clusters = 25;
+  SeedIndex index = SeedIndex::automatic;
 };
 
 /// Groups votes whose translations and rotations are close; returns clusters by weight (desc),
 /// each pose the weighted average of its members. Greedy seeding in order of translation-cell density,
-/// with the seeds indexed by rotation (a grid over the quaternion's vector part whose step is the chord of
-/// the rotation radius), so a vote meets only seeds of nearby rotation; the re-gathering around each mean
-/// runs on `num_threads` (0 = all). Deterministic: the same clusters for any thread count (tested against
+/// with the seeds kept per cell and each cell's 27 neighbours looked up once (not once per vote); the
+/// re-gathering around each mean runs on `num_threads` (0 = all). Deterministic: the same clusters for any thread count (tested against
 /// the plain greedy loop in tests/recognition/pose_clustering_reference.cpp).
 /// Throws InvalidArgument when translation_cell <= 0 or rotation_radius <= 0.
 std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const PoseClusteringSettings& s,
