@@ -15,6 +15,7 @@
 #include "internal/hypothesis_refinement.hpp"
 #include "internal/pair_frame.hpp"
 #include "internal/pose_clustering.hpp"
+#include "internal/pose_cluster_parts.hpp"
 #include "internal/sphere_shell.hpp"
 #include "internal/strided_indices.hpp"
 #include "rpk/core/error.hpp"
@@ -62,17 +63,6 @@ struct CompactVote {
   Eigen::Vector3f t;
   Eigen::Quaternionf q;
   float weight;
-};
-
-struct CellKey {
-  int x, y, z;
-  bool operator==(const CellKey& o) const { return x == o.x && y == o.y && z == o.z; }
-};
-struct CellKeyHash {
-  std::size_t operator()(const CellKey& c) const {
-    return std::size_t(std::uint64_t(std::uint32_t(c.x)) * 73856093u ^ std::uint64_t(std::uint32_t(c.y)) * 19349663u ^
-                       std::uint64_t(std::uint32_t(c.z)) * 83492791u);
-  }
 };
 
 }  // namespace
@@ -206,9 +196,9 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
     for (auto t : triplets) result.triplets += t;
     // Translation voting grid (weights summed in reference order: deterministic), then only the votes
     // around the heaviest cells go to rotation clustering.
-    std::unordered_map<CellKey, double, CellKeyHash> cell_weight;
+    std::unordered_map<internal::VoteCell, double, internal::VoteCellHash> cell_weight;
     auto cell_of = [&](const Eigen::Vector3f& t) {
-      return CellKey{int(std::floor(t.x() / cell)), int(std::floor(t.y() / cell)), int(std::floor(t.z() / cell))};
+      return internal::VoteCell{int(std::floor(t.x() / cell)), int(std::floor(t.y() / cell)), int(std::floor(t.z() / cell))};
     };
     std::size_t nvotes = 0;
     for (const auto& v : per_ref)
@@ -217,14 +207,14 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
         ++nvotes;
       }
     result.matches += nvotes;
-    std::vector<std::pair<double, CellKey>> ranked;
+    std::vector<std::pair<double, internal::VoteCell>> ranked;
     ranked.reserve(cell_weight.size());
     for (const auto& [c, w] : cell_weight) ranked.push_back({w, c});
     std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
       if (a.first != b.first) return a.first > b.first;
       return std::tie(a.second.x, a.second.y, a.second.z) < std::tie(b.second.x, b.second.y, b.second.z);
     });
-    std::unordered_map<CellKey, char, CellKeyHash> keep_cell;
+    std::unordered_map<internal::VoteCell, char, internal::VoteCellHash> keep_cell;
     for (std::size_t k = 0; k < std::min<std::size_t>(ranked.size(), std::size_t(s.voting_cells)); ++k)
       for (int dx = -1; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy)
