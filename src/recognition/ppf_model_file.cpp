@@ -3,7 +3,6 @@
 // (name, parameters, quantization, centroid, points with normals, dense hash table offsets and entries)
 // and an end marker. Read back, a model gives the same detections as the one that was written.
 #include <cmath>
-#include <cstring>
 #include "internal/model_file_io.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/io/atomic_file.hpp"
@@ -12,8 +11,9 @@
 namespace rpk::recognition {
 namespace {
 
-constexpr char kMagic[4] = {'R', 'P', 'K', 'P'};
 constexpr std::uint32_t kEndMarker = 0x504e444dU;  // "MDNP"
+
+const internal::ModelFileHeader kHeader{"RPKP", PpfModel::kVersion, "PPF model", "rpk recognize train --method ppf"};
 
 using internal::put;
 using internal::put_vec;
@@ -22,10 +22,7 @@ using internal::put_vec;
 
 void write_ppf_model(const std::filesystem::path& path, const PpfModel& m) {
   io::write_file_atomically(path, [&](std::ostream& os) {
-    os.write(kMagic, 4);
-    put(os, PpfModel::kVersion);
-    put(os, std::uint64_t(m.name.size()));
-    os.write(m.name.data(), std::streamsize(m.name.size()));
+    internal::put_header(os, kHeader, m.name);
     put(os, m.diameter);
     put(os, m.distance_fraction);
     put(os, std::int32_t(m.angle_bins));
@@ -52,17 +49,8 @@ void write_ppf_model(const std::filesystem::path& path, const PpfModel& m) {
 
 PpfModel read_ppf_model(const std::filesystem::path& path) {
   internal::ModelFileReader r(internal::read_model_file_bytes(path), path);
-  char magic[4];
-  for (char& c : magic) c = r.get<char>("magic");
-  if (std::memcmp(magic, kMagic, 4) != 0)
-    throw ParseError(path, 0, "not an rpk PPF model (magic 'RPKP' expected; `rpk recognize train --method ppf` writes one)");
-  const auto version = r.get<std::uint32_t>("version");
-  if (version != PpfModel::kVersion)
-    throw ParseError(path, 0, "PPF model file version " + std::to_string(version) + " is not supported (this rpk reads version " +
-                                  std::to_string(PpfModel::kVersion) + "; retrain with `rpk recognize train --method ppf`)");
   PpfModel m;
-  const auto name_len = r.count("name", 1);
-  for (std::uint64_t i = 0; i < name_len; ++i) m.name.push_back(r.get<char>("name"));
+  m.name = r.header(kHeader);
   m.diameter = r.get<double>("diameter");
   m.distance_fraction = r.get<double>("distance_fraction");
   m.angle_bins = r.get<std::int32_t>("angle_bins");

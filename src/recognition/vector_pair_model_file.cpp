@@ -1,6 +1,5 @@
 // The `.rpkm` trained-model file: magic "RPKM", a format version, then a little-endian binary payload
 // (parameters, model cloud with normals and observability, selected vector pairs) and an end marker.
-#include <cstring>
 #include <fstream>
 #include <sstream>
 #include "internal/model_file_io.hpp"
@@ -11,8 +10,9 @@
 namespace rpk::recognition {
 namespace {
 
-constexpr char kMagic[4] = {'R', 'P', 'K', 'M'};
 constexpr std::uint32_t kEndMarker = 0x454e444dU;  // "MDNE"
+
+const internal::ModelFileHeader kHeader{"RPKM", VectorPairModel::kVersion, "vector-pair model", "rpk recognize train"};
 
 using internal::put;
 using internal::put_vec;
@@ -21,10 +21,7 @@ using internal::put_vec;
 
 void write_vector_pair_model(const std::filesystem::path& path, const VectorPairModel& m) {
   io::write_file_atomically(path, [&](std::ostream& os) {
-    os.write(kMagic, 4);
-    put(os, VectorPairModel::kVersion);
-    put(os, std::uint64_t(m.name.size()));
-    os.write(m.name.data(), std::streamsize(m.name.size()));
+    internal::put_header(os, kHeader, m.name);
     for (double v : {m.diameter, m.l1, m.l2, m.theta, m.angle_step, m.shell_tolerance, m.theta_tolerance}) put(os, v);
     put_vec(os, m.centroid);
     put(os, std::uint64_t(m.enumerated_pairs));
@@ -49,16 +46,8 @@ void write_vector_pair_model(const std::filesystem::path& path, const VectorPair
 
 VectorPairModel read_vector_pair_model(const std::filesystem::path& path) {
   internal::ModelFileReader r(internal::read_model_file_bytes(path), path);
-  char magic[4];
-  for (char& c : magic) c = r.get<char>("magic");
-  if (std::memcmp(magic, kMagic, 4) != 0) throw ParseError(path, 0, "not an rpk vector-pair model (magic 'RPKM' expected)");
-  const auto version = r.get<std::uint32_t>("version");
-  if (version != VectorPairModel::kVersion)
-    throw ParseError(path, 0, "model file version " + std::to_string(version) + " is not supported (this rpk reads version " +
-                                  std::to_string(VectorPairModel::kVersion) + "; retrain with `rpk recognize train`)");
   VectorPairModel m;
-  const auto name_len = r.count("name", 1);
-  for (std::uint64_t i = 0; i < name_len; ++i) m.name.push_back(r.get<char>("name"));
+  m.name = r.header(kHeader);
   double* fields[] = {&m.diameter, &m.l1, &m.l2, &m.theta, &m.angle_step, &m.shell_tolerance, &m.theta_tolerance};
   for (double* d : fields) *d = r.get<double>("parameters");
   if (!(m.diameter > 0 && m.l1 > 0 && m.l2 > 0 && m.angle_step > 0.01 && m.theta > 0))

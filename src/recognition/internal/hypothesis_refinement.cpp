@@ -21,15 +21,14 @@ Support facing_support(const PointCloud& model, const Isometry3d& T, const KdTre
   Support out;
   const Eigen::Matrix3f R = T.linear().cast<float>();
   const Vector3f t = T.translation().cast<float>();
-  const float gate2 = s.gate * s.gate;
   for (std::size_t i = 0; i < model.size(); ++i) {
     const Vector3f p = R * model.positions[i] + t;
     const Vector3f n = R * model.normals[i];
     if (!faces_sensor(p, n, s.sensor_position)) continue;
     ++out.facing;
     if (facing_idx) facing_idx->push_back(i);
-    Neighbor nb;  // bounded by the gate: a far-off model point (wrong pose) costs no more than a near one
-    if (tree.hybrid(p, s.gate, 1, &nb) == 0 || nb.squared_distance > gate2) continue;
+    Neighbor nb;  // searched within the gate only: a far-off model point (wrong pose) costs no more than a near one
+    if (tree.hybrid(p, s.gate, 1, &nb) == 0) continue;
     const float c = scene.normals[nb.index].dot(n);
     if ((s.ignore_normal_sign ? std::abs(c) : c) >= s.cos_normal) ++out.supported;  // Eq. (2.17)
   }

@@ -15,6 +15,21 @@ template <class T>
 void put(std::ostream& os, const T& v) { os.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
 inline void put_vec(std::ostream& os, const Vector3f& v) { for (int i = 0; i < 3; ++i) put(os, v[i]); }
 
+/// What opens every model file: four magic bytes, the format version and the model name.
+struct ModelFileHeader {
+  const char* magic;        ///< 4 bytes, e.g. "RPKM"
+  std::uint32_t version;
+  const char* kind;         ///< for messages: "vector-pair model", "PPF model"
+  const char* train_command;  ///< what writes one: "rpk recognize train"
+};
+
+inline void put_header(std::ostream& os, const ModelFileHeader& h, const std::string& name) {
+  os.write(h.magic, 4);
+  put(os, h.version);
+  put(os, std::uint64_t(name.size()));
+  os.write(name.data(), std::streamsize(name.size()));
+}
+
 /// Reads a whole model file's bytes field by field; throws ParseError naming the file on truncation.
 class ModelFileReader {
  public:
@@ -40,6 +55,22 @@ class ModelFileReader {
       throw ParseError(path_, 0, "truncated or corrupt model file: count of '" + std::string(field) + "' (" + std::to_string(n) +
                                      ") exceeds the file size");
     return n;
+  }
+  /// Checks the magic and the version of `h` and returns the model name; ParseError naming the file otherwise.
+  std::string header(const ModelFileHeader& h) {
+    char magic[4];
+    for (char& c : magic) c = get<char>("magic");
+    if (std::memcmp(magic, h.magic, 4) != 0)
+      throw ParseError(path_, 0, "not an rpk " + std::string(h.kind) + " (magic '" + std::string(h.magic, 4) + "' expected; `" +
+                                     h.train_command + "` writes one)");
+    const auto version = get<std::uint32_t>("version");
+    if (version != h.version)
+      throw ParseError(path_, 0, std::string(h.kind) + " file version " + std::to_string(version) + " is not supported (this rpk reads version " +
+                                     std::to_string(h.version) + "; retrain with `" + h.train_command + "`)");
+    std::string name;
+    const auto name_len = count("name", 1);
+    for (std::uint64_t i = 0; i < name_len; ++i) name.push_back(get<char>("name"));
+    return name;
   }
   std::size_t pos() const { return pos_; }
   std::size_t size() const { return data_.size(); }
