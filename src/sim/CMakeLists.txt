@@ -20,4 +20,4 @@ rpk_add_module(sim
     thermal_camera.cpp
     room_scene.cpp
   PUBLIC_DEPS rpk_core rpk_io
-  PRIVATE_DEPS embree PkgConfig::RPK_BULLET nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS embree TBB::tbb PkgConfig::RPK_BULLET nlohmann_json::nlohmann_json)

@@ -4,6 +4,7 @@
 #include "rpk/sim/raycast_scene.hpp"
 
 #include <embree3/rtcore.h>
+#include <tbb/task_arena.h>
 
 #include <cmath>
 #include <mutex>
@@ -14,9 +15,10 @@ namespace rpk::sim {
 namespace {
 
 RTCDevice shared_device() {
-  // One device per process; a single build thread keeps BVH construction (and thus tie-breaking
-  // between coincident triangles) identical from run to run.
-  static RTCDevice device = rtcNewDevice("threads=1,set_affinity=0");
+  // One device per process. No thread count here: Embree turns "threads=N" into a process-wide TBB
+  // limit (tbb::global_control), which would leave every later rpk::parallel_for on one thread. The
+  // builds run on one thread in ensure_committed instead.
+  static RTCDevice device = rtcNewDevice("set_affinity=0");
   if (!device) throw Error("Embree: rtcNewDevice failed");
   return device;
 }
@@ -69,7 +71,9 @@ struct RaycastScene::Impl {
   void ensure_committed() const {
     std::lock_guard<std::mutex> lock(commit_mutex);
     if (!dirty) return;
-    rtcCommitScene(scene);
+    // A single build thread keeps BVH construction (and thus tie-breaking between coincident
+    // triangles) identical from run to run: Embree's TBB builder runs in the caller's arena.
+    tbb::task_arena(1).execute([&] { rtcCommitScene(scene); });
     dirty = false;
   }
 };

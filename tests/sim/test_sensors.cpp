@@ -3,7 +3,14 @@
 // blocked.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "rpk/core/parallel.hpp"
 
 #include "rpk/sim/primitives.hpp"
 #include "rpk/sim/raycast_scene.hpp"
@@ -59,6 +66,33 @@ TEST(RaycastScene, RayHitsBoxFaceWithOutwardNormalAndObjectIds) {
   scene.set_pose(id, translation(0, 0, 3));
   r.direction = {0, 0, 1};
   EXPECT_NEAR(scene.cast(r).distance, 2.5f, 1e-5f);
+}
+
+// Embree must not cap the process at one TBB thread (it does when its device is made with "threads=N"):
+// after a ray cast, two chunks that each wait for the other to start finish only on two threads.
+TEST(RaycastScene, LeavesParallelForItsThreads) {
+  if (std::thread::hardware_concurrency() < 2) GTEST_SKIP() << "needs two hardware threads";
+  RaycastScene scene;
+  scene.add(make_box({1, 1, 1}), posed(translation(0, 0, 2)));
+  Ray r;
+  r.direction = {0, 0, 1};
+  ASSERT_TRUE(scene.cast(r).hit());  // the BVH is built by now
+  std::atomic<int> started{0};
+  std::mutex m;
+  std::set<std::thread::id> threads;
+  parallel_for(
+      2,
+      [&](std::size_t, std::size_t) {
+        {
+          std::lock_guard<std::mutex> lock(m);
+          threads.insert(std::this_thread::get_id());
+        }
+        ++started;
+        const auto t0 = std::chrono::steady_clock::now();
+        while (started.load() < 2 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10)) std::this_thread::yield();
+      },
+      ParallelSettings{2, 1});
+  EXPECT_EQ(threads.size(), 2u) << "parallel_for ran on one thread after a ray cast";
 }
 
 TEST(RgbdCamera, PlaneDepthFollowsTheNoiseModel) {

@@ -34,7 +34,7 @@ struct DetectSettings {
   double location_radius = 0.25;    ///< fraction of the diameter
   double inlier_distance = 2.0;     ///< support gate in scene voxels
   double inlier_normal_angle = 0.6; ///< [rad] support normal gate
-  int icp_iterations = 30;
+  int icp_iterations = 15;           ///< coarse-stage ICP iterations (wrong poses slide along planes and never converge; 30 gave the same detections)
   double icp_start_distance = 0.1;  ///< ICP gate at the first iteration, fraction of the diameter (at least 3 scene voxels) ...
   double icp_distance_shrink = 0.85;  ///< ... times this per iteration, down to 3 scene voxels
   int icp_coarse_points = 150;      ///< ICP first on this many facing model points, then 3 iterations on up to 400 (0 = all at once)

@@ -22,18 +22,32 @@
 namespace rpk::recognition::internal {
 namespace {
 
-// One cluster seed, kept whole so that a scan of a bucket touches one array.
+// One cluster seed: its translation in float first, so a scan of a bucket reads 16 bytes per seed that
+// is too far away (most of them) and only the near ones' exact pose.
 struct Seed {
-  Eigen::Vector3d t;
-  Eigen::Quaterniond q;
+  float x, y, z;
   std::uint32_t index;
 };
 
-// Poses of the members of one cell, contiguous, with their vote indices ascending.
+// Poses of the members of one bucket, contiguous, with their vote indices ascending; the float copy of
+// the translations screens them (see FloatScreen).
 struct CellMembers {
   std::vector<std::uint32_t> index;
-  std::vector<Eigen::Vector3d> t;
-  std::vector<Eigen::Quaterniond> q;
+  std::vector<float> x, y, z;
+};
+
+// A float test that keeps every vote within `radius` of t (exact test in double after it): rounding
+// moves a float distance by ~1e-7 of the coordinates, far less than the pad.
+struct FloatScreen {
+  float x, y, z, r2;
+  FloatScreen(const Eigen::Vector3d& t, double radius) : x(float(t.x())), y(float(t.y())), z(float(t.z())) {
+    const float r = float(radius) + 1e-5f * float(radius + t.cwiseAbs().maxCoeff());
+    r2 = r * r;
+  }
+  bool near(float px, float py, float pz) const {
+    const float dx = px - x, dy = py - y, dz = pz - z;
+    return dx * dx + dy * dy + dz * dz <= r2;
+  }
 };
 
 }  // namespace
@@ -172,11 +186,12 @@ std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const
   for (std::uint32_t i : order) {
     const Eigen::Vector3d& ti = t[i];
     const Eigen::Quaterniond& qi = q[i];
+    const FloatScreen screen(ti, cell);
     std::uint32_t best = std::uint32_t(-1);
     buckets_near(cells[cell_id[i]], around[cell_id[i]].data(), qi, [&](std::size_t b) {
       for (const Seed& seed : seeds[b]) {
         if (seed.index >= best) break;
-        if (close(ti, qi, seed.t, seed.q)) {
+        if (screen.near(seed.x, seed.y, seed.z) && close(ti, qi, acc[seed.index].t_seed, acc[seed.index].q_seed)) {
           best = seed.index;
           break;
         }
@@ -188,7 +203,7 @@ std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const
       a.q_seed = qi;
       a.t_seed = ti;
       acc.push_back(a);
-      seeds[own_bucket(i)].push_back({ti, qi, best});
+      seeds[own_bucket(i)].push_back({float(ti.x()), float(ti.y()), float(ti.z()), best});
     }
     acc[best].add(qi, ti, double(votes[i].weight));
   }
@@ -197,8 +212,9 @@ std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const
   for (std::size_t i = 0; i < n; ++i) {
     CellMembers& m = members[own_bucket(i)];
     m.index.push_back(std::uint32_t(i));
-    m.t.push_back(t[i]);
-    m.q.push_back(q[i]);
+    m.x.push_back(float(t[i].x()));
+    m.y.push_back(float(t[i].y()));
+    m.z.push_back(float(t[i].z()));
   }
   std::vector<PoseCluster> greedy;
   greedy.reserve(acc.size());
@@ -213,7 +229,7 @@ std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const
   parallel_for(
       greedy.size(),
       [&](std::size_t b, std::size_t e) {
-        std::vector<std::pair<std::uint64_t, std::uint32_t>> found;  // (cell nesting position, vote index), vote
+        std::vector<std::uint64_t> found;  // (cell nesting position << 32) | vote index
         for (std::size_t k = b; k < e; ++k) {
           const PoseCluster& g = greedy[k];
           ClusterSums a;
@@ -221,17 +237,20 @@ std::vector<PoseCluster> cluster_poses(const std::vector<PoseVote>& votes, const
           a.t_seed = g.T_scene_model.translation();
           const VoteCell c0 = cell_of(a.t_seed, cell);
           found.clear();
+          const FloatScreen screen(a.t_seed, cell);
           buckets_near(c0, nullptr, a.q_seed, [&](std::size_t bucket) {
             const CellMembers& m = members[bucket];
             for (std::size_t j = 0; j < m.index.size(); ++j) {
-              if (!close(m.t[j], m.q[j], a.t_seed, a.q_seed)) continue;
-              const VoteCell& c = cells[cell_id[m.index[j]]];  // within one cell of c0: the distance is < cell
+              if (!screen.near(m.x[j], m.y[j], m.z[j])) continue;
+              const std::uint32_t i = m.index[j];
+              if (!close(t[i], q[i], a.t_seed, a.q_seed)) continue;
+              const VoteCell& c = cells[cell_id[i]];  // within one cell of c0: the distance is < cell
               const std::uint64_t pos = std::uint64_t((c.x - c0.x + 1) * 9 + (c.y - c0.y + 1) * 3 + (c.z - c0.z + 1));
-              found.push_back({(pos << 32) | m.index[j], std::uint32_t(j)});
+              found.push_back((pos << 32) | i);
             }
           });
           std::sort(found.begin(), found.end());
-          for (const auto& [key, j] : found) {
+          for (const std::uint64_t key : found) {
             const std::uint32_t i = std::uint32_t(key & 0xffffffffu);
             a.add(q[i], t[i], double(votes[i].weight));
           }
