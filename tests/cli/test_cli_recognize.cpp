@@ -61,6 +61,22 @@ TEST(CliRecognize, TrainDetectFlangeAtKnownPose) {
   const auto model = recognition::read_vector_pair_model(dir / "flange.rpkm");
   EXPECT_LT(recognition::adds_error(model.cloud, Isometry3d(M), T), 0.1 * model.diameter);
   EXPECT_TRUE(std::filesystem::exists(dir / "colored.ply"));
+  EXPECT_DOUBLE_EQ(j["verification_weight"].get<double>(), recognition::DetectSettings{}.verification_weight);
+
+  // --verification-weight reaches the verifier: at w = 1 scene consistency is worth nothing, so no
+  // hypothesis lowers the cost and none is accepted; outside [0, 1] it is refused.
+  auto w1 = test::run_rpk({"recognize", "detect", "--model", (dir / "flange.rpkm").string(), (dir / "scene.ply").string(), "-o",
+                           (dir / "det_w1.json").string(), "--sensor", "0,0,0.45", "--verification-weight", "1"});
+  ASSERT_EQ(w1.exit_code, 0) << w1.err;
+  std::ifstream f1(dir / "det_w1.json");
+  const auto j1 = nlohmann::json::parse(f1);
+  EXPECT_EQ(j1["detections"].size(), 0u) << j1.dump();
+  EXPECT_DOUBLE_EQ(j1["verification_weight"].get<double>(), 1.0);
+  auto bad = test::run_rpk({"recognize", "detect", "--model", (dir / "flange.rpkm").string(), (dir / "scene.ply").string(), "-o",
+                            (dir / "det_bad.json").string(), "--verification-weight", "1.5"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--verification-weight"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "det_bad.json"));
 }
 
 // `rpk recognize eval -o` writes the summary plus per-instance records (visibility, found, error) that

@@ -47,7 +47,10 @@ struct TrainOptions {
 // (vector pairs: on, PPF baseline: off, as in the library settings).
 struct VerificationFlags {
   bool verify = false, no_verification = false;
+  double weight = -1.0;  // --verification-weight; < 0: each detector's default
   bool resolve(bool method_default) const { return verify ? true : no_verification ? false : method_default; }
+  /// The verification weight w to use, given a detector's default.
+  double weight_or(double method_default) const { return weight >= 0.0 ? weight : method_default; }
 };
 
 struct DetectOptions {
@@ -151,6 +154,7 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
   const Eigen::Vector3f sensor = sensor_for(o);
   recognition::DetectResult r;
   bool verified = false;
+  double weight = 0.0;  // verification weight w used
   double train_seconds = 0.0;
   nlohmann::json strategies = nlohmann::json::array();
   if (o.method == "grf" || o.method == "auto") {
@@ -196,6 +200,7 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
     s.sensor_position = sensor;
     s.num_threads = common.threads;
     verified = s.grf.verify_hypotheses = s.vector_pairs.verify_hypotheses = o.verification.resolve(s.grf.verify_hypotheses);
+    weight = s.grf.verification_weight = s.vector_pairs.verification_weight = o.verification.weight_or(s.grf.verification_weight);
     r = recognition::detect_with_strategy_switching(scene, sm, s);
   } else if (o.method == "ppf") {
     std::vector<recognition::PpfModel> ppf;
@@ -221,6 +226,7 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
     recognition::PpfDetectSettings s;
     s.sensor_position = sensor;
     verified = s.verify_hypotheses = o.verification.resolve(s.verify_hypotheses);
+    weight = s.verification_weight = o.verification.weight_or(s.verification_weight);
     s.parallel.num_threads = common.threads;
     r = recognition::detect_ppf(scene, ppf, s);
   } else {
@@ -245,6 +251,7 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
     recognition::DetectSettings s;
     s.sensor_position = sensor;
     verified = s.verify_hypotheses = o.verification.resolve(s.verify_hypotheses);
+    weight = s.verification_weight = o.verification.weight_or(s.verification_weight);
     s.parallel.num_threads = common.threads;
     r = recognition::detect_vector_pairs(scene, vp, s);
   }
@@ -256,6 +263,7 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
   const nlohmann::json out{{"scene", o.scene},
                            {"method", o.method},
                            {"verification", verified},
+                           {"verification_weight", weight},
                            {"strategies", strategies},
                            {"sensor_position", {sensor.x(), sensor.y(), sensor.z()}},
                            {"detections", dets},
@@ -308,12 +316,14 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
   s.detect.parallel.num_threads = common.threads;
   s.train.parallel.num_threads = common.threads;
   bool verified = false;
+  double weight = 0.0;  // verification weight w used
   // PPF: one model per part type, trained once from the catalogue mesh (cached across scenes).
   auto callback_train_seconds = std::make_shared<double>(0.0);
   if (o.method == "ppf") {
     recognition::PpfDetectSettings ds;
     ds.parallel.num_threads = common.threads;
     verified = ds.verify_hypotheses = o.verification.resolve(ds.verify_hypotheses);
+    weight = ds.verification_weight = o.verification.weight_or(ds.verification_weight);
     recognition::PpfTrainSettings ts;
     ts.parallel.num_threads = common.threads;
     auto cache = std::make_shared<std::map<std::string, recognition::PpfModel>>();
@@ -338,6 +348,7 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
     recognition::SwitchingSettings ss;
     ss.num_threads = common.threads;
     verified = ss.grf.verify_hypotheses = ss.vector_pairs.verify_hypotheses = o.verification.resolve(ss.grf.verify_hypotheses);
+    weight = ss.grf.verification_weight = ss.vector_pairs.verification_weight = o.verification.weight_or(ss.grf.verification_weight);
     ss.vector_pairs.parallel.num_threads = common.threads;
     struct CachedModel {
       bool grf = false;
@@ -370,6 +381,7 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
     };
   } else {
     verified = s.detect.verify_hypotheses = o.verification.resolve(s.detect.verify_hypotheses);
+    weight = s.detect.verification_weight = o.verification.weight_or(s.detect.verification_weight);
   }
   auto r = recognition::evaluate_on_bins(s);
   r.train_seconds += *callback_train_seconds;
@@ -382,7 +394,7 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
     detections.push_back({{"seed", dr.seed}, {"type", dr.type}, {"score", dr.score}, {"correct", dr.correct},
                           {"error", finite_or_null(dr.error)}});
   nlohmann::json out{{"scenes", o.scenes}, {"first_seed", o.first_seed}, {"preset", o.preset}, {"types", o.types},
-                     {"method", o.method}, {"verification", verified}, {"min_visibility", s.min_visibility},
+                     {"method", o.method}, {"verification", verified}, {"verification_weight", weight}, {"min_visibility", s.min_visibility},
                      {"add_threshold", s.add_threshold}, {"instances", r.instances}, {"found", r.found},
                      {"recall", r.recall()}, {"detections", r.detections}, {"correct_detections", r.correct_detections},
                      {"precision", r.precision()}, {"seconds_per_scene_per_model", r.seconds_per_scene_per_model()},
@@ -431,6 +443,9 @@ void add_method_flags(CLI::App& cmd, std::string& method, VerificationFlags& v) 
   auto* on = cmd.add_flag("--verify", v.verify, "Run hypothesis verification (default: on for vp, grf and auto, off for ppf)");
   auto* off = cmd.add_flag("--no-verification", v.no_verification, "Skip hypothesis verification (NMS only)");
   on->excludes(off);
+  cmd.add_option("--verification-weight", v.weight,
+                 "w of the verification cost: collisions w, scene consistency 1 - w (default: the detector's, 0.3)")
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 const RegisterCommand reg("recognize", [](CLI::App& app, CommonOptions& common) {
