@@ -224,6 +224,7 @@ DetectResult detect_grf(const PointCloud& scene_in, const std::vector<GrfModel>&
   Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
   if (s.remove_dominant_plane) {
     result.plane_points_removed = internal::remove_bin_structure_from(scene, s, vs.voxel_size, dmax, &floor);
+    result.floor = floor;
   }
   internal::estimate_scene_normals(scene, s.normal_neighbors, s.sensor_position, true, s.parallel.num_threads);
   if (scene.size() < 10) {

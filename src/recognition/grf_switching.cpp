@@ -28,6 +28,7 @@ DetectResult merge_detect_results(const std::vector<DetectResult>& parts, const 
     out.scene_points = std::max(out.scene_points, r.scene_points);
     out.reference_points += r.reference_points;
     out.plane_points_removed = std::max(out.plane_points_removed, r.plane_points_removed);
+    if (!out.floor.allFinite()) out.floor = r.floor;
     out.triplets += r.triplets;
     out.matches += r.matches;
     out.candidates_verified += r.candidates_verified;
@@ -103,19 +104,25 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   for (std::size_t i = 0; i < cloud.size(); ++i)
     if (cloud.normals[i].allFinite()) valid.push_back(i);
   cloud = select(cloud, valid);
-  // The bin floor of the verification scene (physically impossible poses below it are rejected).
-  double dmax = 0.0;
-  for (const auto& m : models.grf) dmax = std::max(dmax, m.diameter);
-  for (const auto& m : models.vector_pairs) dmax = std::max(dmax, m.diameter);
-  GrfDetectSettings floor_settings = s.grf;
-  floor_settings.sensor_position = s.sensor_position;
-  const internal::BinStructureResult bin =
-      internal::remove_bin_structure(cloud, internal::bin_structure_settings_from(floor_settings, vs.voxel_size, dmax));
+  // The bin floor (physically impossible poses below it are rejected): the one the GRF detector found on
+  // its grid, else the vector-pair detector's, else one found here. On the verification grid (the smallest
+  // model's voxel, 1 mm with a hex nut) a medium bin whose floor is mostly covered by flat flanges (seed 32)
+  // gave the rim plane, 0.1 m up, as the floor (GRF's grid: the floor): every candidate lay below it.
+  Eigen::Vector4f floor = parts.front().floor;
+  if (!floor.allFinite()) floor = parts.back().floor;
+  if (!floor.allFinite()) {
+    double dmax = 0.0;
+    for (const auto& m : models.grf) dmax = std::max(dmax, m.diameter);
+    for (const auto& m : models.vector_pairs) dmax = std::max(dmax, m.diameter);
+    GrfDetectSettings floor_settings = s.grf;
+    floor_settings.sensor_position = s.sensor_position;
+    floor = internal::remove_bin_structure(cloud, internal::bin_structure_settings_from(floor_settings, vs.voxel_size, dmax)).floor;
+  }
   std::vector<internal::SelectionModel> selection = internal::selection_models(models.grf);
   for (const auto& m : internal::selection_models(models.vector_pairs)) selection.push_back(m);
   internal::SelectionSettings ss = internal::selection_settings(s.grf);
   ss.sensor_position = s.sensor_position;
-  ss.floor = bin.floor;
+  ss.floor = floor;
   ss.floor_penetration = s.grf.floor_penetration;
   DetectResult out = merged;
   out.detections.clear();

@@ -139,7 +139,7 @@ DetectResult detect_ppf(const PointCloud& scene_in, const std::vector<PpfModel>&
   scene.positions = voxel_downsample(finite, vs).cloud.positions;
   if (s.remove_dominant_plane) {
     // Bin structure (floor, walls) as in the vector-pair detector: large connected planar regions.
-    result.plane_points_removed = internal::remove_bin_structure_from(scene, s, vs.voxel_size, dmax);
+    result.plane_points_removed = internal::remove_bin_structure_from(scene, s, vs.voxel_size, dmax, &result.floor);
   }
   if (scene.size() < 10) {
     result.message = "no detections: scene has too few points near any model (after downsampling and floor removal)";

@@ -91,7 +91,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   if (s.remove_dominant_plane && scene.size() >= 10) {
     // Bin structure: the floor plane, planar regions reaching the scene outline (rims) and walls touching
     // them; parts lying flat are kept whatever their size (internal/bin_structure.hpp).
-    result.plane_points_removed = internal::remove_bin_structure_from(scene, s, vs.voxel_size, dmax);
+    result.plane_points_removed = internal::remove_bin_structure_from(scene, s, vs.voxel_size, dmax, &result.floor);
   }
   if (scene.size() < 10) {
     result.message = "no detections: scene has too few points after downsampling";

@@ -12,6 +12,7 @@
 #include "rpk/recognition/grf_detector.hpp"
 #include "rpk/recognition/grf_strategy.hpp"
 #include "rpk/recognition/grf_switching.hpp"
+#include "rpk/recognition/vector_pair_model.hpp"
 #include "rpk/sim/bin_scene.hpp"
 #include "rpk/sim/parts.hpp"
 #include "rpk/sim/primitives.hpp"
@@ -244,6 +245,36 @@ TEST(GrfSwitching, MergeKeepsIndicesScoresAndPickOrder) {
   EXPECT_DOUBLE_EQ(m.seconds, 3.0);
   EXPECT_THROW(merge_detect_results({a}, {}, Vector3f::Zero()), InvalidArgument);
   EXPECT_THROW(detect_with_strategy_switching(PointCloud{}, SwitchingModels{}), InvalidArgument);
+}
+
+// Medium bin, seed 32: flat flanges cover most of the floor. On the joint verification's 1 mm grid (the
+// hex nut's voxel) the bin rim, 0.1 m up, was taken for the floor and every candidate lay below it: no
+// detection at all. With the GRF detector's floor all six visible flanges are found.
+TEST(GrfSwitching, JointVerificationUsesTheDetectorsFloor) {
+  sim::BinSettings bs = sim::bin_preset("medium");
+  bs.part_types = {"flange", "l_bracket", "hex_nut"};
+  bs.seed = 32;
+  const sim::BinScene bin = sim::simulate_bin(bs);
+  SwitchingModels models;
+  models.grf = {train_grf_model(sim::make_flange(), "flange"), train_grf_model(sim::make_l_bracket(), "l_bracket")};
+  models.vector_pairs = {train_vector_pair_model(sim::make_hex_nut(), "hex_nut")};
+  SwitchingSettings s;
+  s.sensor_position = bin.T_scene_scanner.translation().cast<float>();
+  const DetectResult r = detect_with_strategy_switching(bin.scan.cloud, models, s);
+  ASSERT_TRUE(r.floor.allFinite());
+  EXPECT_GT(r.floor.head<3>().dot(Vector3f::UnitZ()), 0.99f);
+  EXPECT_LT(std::abs(r.floor[3]), 0.01f) << "floor at z = " << -r.floor[3];
+  const GrfModel& flange = models.grf[0];
+  int visible = 0;
+  for (const auto& p : bin.parts) {
+    if (p.type != "flange" || p.visibility <= 0.25) continue;
+    ++visible;
+    double best = 1e9;
+    for (const auto& det : r.detections)
+      if (det.model == "flange") best = std::min(best, adds_error(flange.cloud, det.T_scene_model, p.T_scene_model) / flange.diameter);
+    EXPECT_LT(best, 0.1) << "flange " << p.instance_id << " (visibility " << p.visibility << ") missed";
+  }
+  EXPECT_EQ(visible, 6);
 }
 
 TEST(GrfBadInput, FlatPlateSphereFewPointsAndNoPlanes) {

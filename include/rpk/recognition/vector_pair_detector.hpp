@@ -5,6 +5,7 @@
 // visibility-aware alignment score counting only model points that face the sensor (Eq. 2.15-2.17),
 // ICP refinement and non-maximum suppression.
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 #include "rpk/core/parallel.hpp"
@@ -76,6 +77,8 @@ struct DetectResult {
   std::size_t scene_points = 0;       ///< after downsampling
   std::size_t reference_points = 0;   ///< |S*| used
   std::size_t plane_points_removed = 0;  ///< bin structure (floor, wall) points dropped
+  /// The bin floor found with the bin structure: n . p + d = 0 as (n, d), n toward the sensor; NaN = none.
+  Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
   std::size_t triplets = 0;           ///< scene triplets (P, Q1, Q2) described, over all models
   std::size_t matches = 0;            ///< hash hits over all models
   std::size_t candidates_verified = 0;  ///< hypotheses given to verification (0 when off)
