@@ -221,10 +221,8 @@ DetectResult detect_grf(const PointCloud& scene_in, const std::vector<GrfModel>&
   vs.num_threads = s.parallel.num_threads;
   PointCloud scene;
   scene.positions = voxel_downsample(finite, vs).cloud.positions;
-  Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
   if (s.remove_dominant_plane) {
-    result.plane_points_removed = internal::remove_bin_structure_from(scene, s, vs.voxel_size, dmax, &floor);
-    result.floor = floor;
+    result.plane_points_removed = internal::remove_bin_structure_from(scene, s, vs.voxel_size, dmax, &result.floor);
   }
   internal::estimate_scene_normals(scene, s.normal_neighbors, s.sensor_position, true, s.parallel.num_threads);
   if (scene.size() < 10) {
@@ -284,7 +282,7 @@ DetectResult detect_grf(const PointCloud& scene_in, const std::vector<GrfModel>&
   // A plate's face explains the scene equally well from either side of it: the pose turned over onto the
   // visible face puts the other leg into the floor, which only the floor can rule out.
   internal::SelectionSettings selection = internal::selection_settings(s);
-  selection.floor = floor;
+  selection.floor = result.floor;
   selection.floor_penetration = s.floor_penetration;
   internal::select_detections(scene, std::move(candidates), internal::selection_models(models), selection, result);
   internal::set_result_message(result, "no planar patch matched any model face", "no pose hypothesis passed the support score");

@@ -105,11 +105,11 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
     if (cloud.normals[i].allFinite()) valid.push_back(i);
   cloud = select(cloud, valid);
   // The bin floor (physically impossible poses below it are rejected): the one the GRF detector found on
-  // its grid, else the vector-pair detector's, else one found here. On the verification grid (the smallest
-  // model's voxel, 1 mm with a hex nut) a medium bin whose floor is mostly covered by flat flanges (seed 32)
-  // gave the rim plane, 0.1 m up, as the floor (GRF's grid: the floor): every candidate lay below it.
-  Eigen::Vector4f floor = parts.front().floor;
-  if (!floor.allFinite()) floor = parts.back().floor;
+  // its grid, else the vector-pair detector's (merged.floor), else one found here. On the verification grid
+  // (the smallest model's voxel, 1 mm with a hex nut) a medium bin whose floor is mostly covered by flat
+  // flanges (seed 32) gave the rim plane, 0.1 m up, as the floor (GRF's grid: the floor): every candidate
+  // lay below it.
+  Eigen::Vector4f floor = merged.floor;
   if (!floor.allFinite()) {
     double dmax = 0.0;
     for (const auto& m : models.grf) dmax = std::max(dmax, m.diameter);
