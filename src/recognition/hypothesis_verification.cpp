@@ -1,9 +1,10 @@
 // Hypothesis verification (thesis seed 003, chapter 5): scene consistency of each candidate from its
 // rendered depth against the scene depth seen from the sensor, physical collision between candidates
 // from an outer bounding sphere and inner spheres inside the solid, and a subset chosen to minimize
-//   cost(X) = -(1 - w) [ sum_px s(k_px) - lambda sum_{i in X} conflicts_i ] + w sum_{i<j in X, collide} (v_i + v_j) / 2
+//   cost(X) = -(1 - w) [ sum_px s(k_px) - lambda sum_{i in X} conflicts_i ] + w sum_{i<j in X, collide} f_ij (v_i + v_j) / 2
 // where k_px is how many chosen hypotheses explain scene pixel px and s(0) = 0, s(k) = 2 - k (a pixel
-// explained once counts +1, each further explanation -1), v_i the visible pixels of hypothesis i.
+// explained once counts +1, each further explanation -1), v_i the visible pixels of hypothesis i, and f_ij
+// cross_model_collision_factor for hypotheses of different models, else 1.
 // Greedy start, then simulated annealing over single toggles with a fixed seed; the best subset is kept.
 // Physical constraint of the bin: with the floor known, a candidate whose model reaches more than
 // floor_penetration x its diameter below the floor cannot be a resting part and is not eligible. The
@@ -280,7 +281,9 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
     consistency -= sign * s.conflict_weight * out.conflict_pixels[i];
     double collision = 0.0;
     for (int j : collide[i])
-      if (in[std::size_t(j)]) collision += 0.5 * (out.visible_pixels[i] + out.visible_pixels[std::size_t(j)]);
+      if (in[std::size_t(j)])
+        collision += (cands[i].model_index != cands[std::size_t(j)].model_index ? s.cross_model_collision_factor : 1.0) * 0.5 *
+                     (out.visible_pixels[i] + out.visible_pixels[std::size_t(j)]);
     return -(1.0 - s.weight) * consistency + s.weight * sign * collision;
   };
   auto toggle = [&](std::size_t i) {

@@ -232,10 +232,14 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
     per_ref.shrink_to_fit();
     result.matching_seconds += stage.seconds();
     stage = Timer();
+    // More parts' worth of surface in the scene, more clusters to verify (DetectSettings::hypotheses_per_model_area).
+    const double parts_worth = double(scene.size()) / double(std::max<std::size_t>(1, m.cloud.size()));
+    const int max_hypotheses =
+        std::max(s.max_hypotheses, std::min(int(std::lround(s.hypotheses_per_model_area * parts_worth)), 4 * s.max_hypotheses));
     internal::PoseClusteringSettings pcs;
     pcs.translation_cell = cell;
     pcs.rotation_radius = s.rotation_cluster;
-    pcs.max_clusters = s.max_hypotheses * 4;
+    pcs.max_clusters = max_hypotheses * 4;
     std::vector<internal::PoseCluster> all_clusters = internal::cluster_poses(votes, pcs, s.parallel.num_threads);
     // At most a few rotations per location: a rotationally symmetric part otherwise fills every slot
     // with rotated copies of itself and hides the other instances.
@@ -246,7 +250,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
         near += (k.T_scene_model.translation() - c.T_scene_model.translation()).norm() < s.location_radius * m.diameter;
       if (near >= s.max_hypotheses_per_location) continue;
       clusters.push_back(c);
-      if (clusters.size() >= std::size_t(s.max_hypotheses)) break;
+      if (clusters.size() >= std::size_t(max_hypotheses)) break;
     }
     const Isometry3d T_centroid_model = Isometry3d(Eigen::Translation3d(-c_model));
     for (auto& c : clusters) c.T_scene_model = c.T_scene_model * T_centroid_model;

@@ -247,20 +247,35 @@ TEST(GrfSwitching, MergeKeepsIndicesScoresAndPickOrder) {
   EXPECT_THROW(detect_with_strategy_switching(PointCloud{}, SwitchingModels{}), InvalidArgument);
 }
 
-// Medium bin, seed 32: flat flanges cover most of the floor. On the joint verification's 1 mm grid (the
-// hex nut's voxel) the bin rim, 0.1 m up, was taken for the floor and every candidate lay below it: no
-// detection at all. With the GRF detector's floor all six visible flanges are found.
-TEST(GrfSwitching, JointVerificationUsesTheDetectorsFloor) {
+// `rpk recognize eval --preset medium --types flange,l_bracket,hex_nut --method auto` on one seed: flange and
+// L-bracket by GRF, hex nut by vector pairs, one joint verification.
+DetectResult detect_medium_bin(std::uint64_t seed, sim::BinScene& bin, SwitchingModels& models) {
   sim::BinSettings bs = sim::bin_preset("medium");
   bs.part_types = {"flange", "l_bracket", "hex_nut"};
-  bs.seed = 32;
-  const sim::BinScene bin = sim::simulate_bin(bs);
-  SwitchingModels models;
+  bs.seed = seed;
+  bin = sim::simulate_bin(bs);
   models.grf = {train_grf_model(sim::make_flange(), "flange"), train_grf_model(sim::make_l_bracket(), "l_bracket")};
   models.vector_pairs = {train_vector_pair_model(sim::make_hex_nut(), "hex_nut")};
   SwitchingSettings s;
   s.sensor_position = bin.T_scene_scanner.translation().cast<float>();
-  const DetectResult r = detect_with_strategy_switching(bin.scan.cloud, models, s);
+  return detect_with_strategy_switching(bin.scan.cloud, models, s);
+}
+
+// Smallest ADD-S / D of `det` (a flange or hex nut, both symmetric) to the parts of its type.
+double best_error(const Detection& det, const PointCloud& model, double diameter, const sim::BinScene& bin) {
+  double best = 1e9;
+  for (const auto& p : bin.parts)
+    if (p.type == det.model) best = std::min(best, adds_error(model, det.T_scene_model, p.T_scene_model) / diameter);
+  return best;
+}
+
+// Medium bin, seed 32: flat flanges cover most of the floor. On the joint verification's 1 mm grid (the
+// hex nut's voxel) the bin rim, 0.1 m up, was taken for the floor and every candidate lay below it: no
+// detection at all. With the GRF detector's floor all six visible flanges are found.
+TEST(GrfSwitching, JointVerificationUsesTheDetectorsFloor) {
+  sim::BinScene bin;
+  SwitchingModels models;
+  const DetectResult r = detect_medium_bin(32, bin, models);
   ASSERT_TRUE(r.floor.allFinite());
   EXPECT_GT(r.floor.head<3>().dot(Vector3f::UnitZ()), 0.99f);
   EXPECT_LT(std::abs(r.floor[3]), 0.01f) << "floor at z = " << -r.floor[3];
@@ -275,6 +290,26 @@ TEST(GrfSwitching, JointVerificationUsesTheDetectorsFloor) {
     EXPECT_LT(best, 0.1) << "flange " << p.instance_id << " (visibility " << p.visibility << ") missed";
   }
   EXPECT_EQ(visible, 6);
+}
+
+// Medium bin, seed 5: a hex-nut hypothesis sunk into flange 7 (its leftover pixels on an almost hidden
+// L-bracket) was accepted beside the flange while collisions cost as little as within one model. With
+// HypothesisVerificationSettings::cross_model_collision_factor every nut is a true one and the flanges stay.
+TEST(GrfSwitching, PartsOfDifferentModelsDoNotInterpenetrate) {
+  sim::BinScene bin;
+  SwitchingModels models;
+  const DetectResult r = detect_medium_bin(5, bin, models);
+  int flanges = 0, nuts = 0;
+  for (const auto& det : r.detections) {
+    if (det.model == "hex_nut") {
+      ++nuts;
+      EXPECT_LT(best_error(det, models.vector_pairs[0].cloud, models.vector_pairs[0].diameter, bin), 0.1) << "wrong hex nut, score " << det.score;
+    } else if (det.model == "flange") {
+      flanges += best_error(det, models.grf[0].cloud, models.grf[0].diameter, bin) < 0.1;
+    }
+  }
+  EXPECT_GE(nuts, 1);
+  EXPECT_EQ(flanges, 3);
 }
 
 TEST(GrfBadInput, FlatPlateSphereFewPointsAndNoPlanes) {

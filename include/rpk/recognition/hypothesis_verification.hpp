@@ -24,6 +24,12 @@ struct HypothesisVerificationSettings {
   double conflict_weight = 1.0;   ///< cost of one model pixel in front of the scene surface, in explained pixels
   double min_explained_fraction = 0.2;  ///< a chosen hypothesis must explain this share of its visible pixels alone
   double collision_tolerance = 0.1;     ///< inner spheres may interpenetrate by this fraction of their radius
+  /// A collision between hypotheses of different models costs this many times more. Two parts in one place
+  /// cannot both be there: at w = 0.3 the plain cost (w / 2 of both parts' visible pixels against 1 - w per
+  /// explained pixel) kept a hex nut sunk into a flange's face beside the flange; x 5 outweighs any pixels
+  /// the second part explains. Overlapping poses of one model stay decided by their shared pixels (the
+  /// factor on those lost flanges to wrong poses straddling two true ones).
+  double cross_model_collision_factor = 5.0;
   int inner_spheres = 48;         ///< spheres approximating each model's solid
   int annealing_iterations = 2000;  ///< simulated-annealing toggles after the greedy start (0 = greedy only)
   double initial_temperature = 0.05;  ///< as a fraction of the mean visible pixels per hypothesis

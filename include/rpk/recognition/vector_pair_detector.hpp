@@ -30,7 +30,11 @@ struct DetectSettings {
   double translation_cell = 0.125;  ///< voting cell, fraction of the diameter
   int voting_cells = 40;            ///< heaviest translation cells (with neighbours) passed to rotation clustering
   double rotation_cluster = 0.35;   ///< [rad] rotation clustering radius
-  int max_hypotheses = 25;          ///< clusters verified per model
+  int max_hypotheses = 25;          ///< clusters verified per model, at least ...
+  /// ... this x (scene points / model points) (both on the scene's voxel grid: how many parts' worth of
+  /// surface the scene holds), at most 4 x max_hypotheses. A bin of 15 parts needs more clusters per model
+  /// than a scene of one or two; 0 = always max_hypotheses.
+  double hypotheses_per_model_area = 5.0;
   int max_hypotheses_per_location = 3;  ///< clusters kept whose centres lie within location_radius of each other
   double location_radius = 0.25;    ///< fraction of the diameter
   double inlier_distance = 2.0;     ///< support gate in scene voxels
