@@ -312,6 +312,30 @@ TEST(GrfSwitching, PartsOfDifferentModelsDoNotInterpenetrate) {
   EXPECT_EQ(flanges, 3);
 }
 
+// Medium bin, seed 49: flat flanges lie in a heap (tops 21-35 mm up) over most of the floor. No floor region
+// was large enough and the bin rim, 0.1 m up, was taken for the floor: every flange and the true hex nut lay
+// below it and were dropped. A floor with more than 1 % of the scene beyond it is not the floor.
+TEST(GrfSwitching, LayerOfPartsOverTheFloorIsNotTheFloor) {
+  sim::BinScene bin;
+  SwitchingModels models;
+  const DetectResult r = detect_medium_bin(49, bin, models);
+  if (r.floor.allFinite()) {
+    EXPECT_LT(std::abs(r.floor[3]), 0.005f) << "floor at z = " << -r.floor[3] << " (the real floor is at 0)";
+  }
+  int visible = 0, found = 0;
+  for (const auto& p : bin.parts) {
+    if (p.type != "flange" || p.visibility <= 0.25) continue;
+    ++visible;
+    double best = 1e9;
+    for (const auto& det : r.detections)
+      if (det.model == "flange")
+        best = std::min(best, adds_error(models.grf[0].cloud, det.T_scene_model, p.T_scene_model) / models.grf[0].diameter);
+    found += best < 0.1;
+  }
+  EXPECT_EQ(visible, 8);
+  EXPECT_GE(found, 7);
+}
+
 TEST(GrfBadInput, FlatPlateSphereFewPointsAndNoPlanes) {
   // A zero-thickness plate (two triangles): no 6-DoF pose.
   TriangleMesh plate;

@@ -202,10 +202,15 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
           bool large = false;
           for (const auto& r : planes[p].regions) large = large || extent(scene, r) > s.min_extent;
           const float dist = std::abs(planes[p].normal.dot(s.sensor_position) + planes[p].offset);
-          if (large && dist > farthest) {
-            farthest = dist;
-            floor = int(p);
-          }
+          if (!large || dist <= farthest) continue;
+          // Points beyond the plane, seen from the sensor: none can be behind the real floor.
+          const float side = planes[p].normal.dot(s.sensor_position) + planes[p].offset >= 0.0f ? 1.0f : -1.0f;
+          const float beyond = -float(s.floor_below_gates) * gate;
+          std::size_t below = 0;
+          for (const auto& q : scene.positions) below += side * (planes[p].normal.dot(q) + planes[p].offset) < beyond;
+          if (double(below) > s.floor_below_fraction * double(scene.size())) continue;
+          farthest = dist;
+          floor = int(p);
         }
       } else {
         floor = 0;

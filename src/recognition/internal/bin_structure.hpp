@@ -33,6 +33,12 @@ struct BinStructureSettings {
   Vector3f sensor_position = Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
   double floor_max_tilt = 0.45;   ///< [rad] floor candidates: normal within this of the direction to the sensor
   double floor_keep_fraction = 0.1;  ///< floor patches smaller than this x min_extent are kept (seen through holes)
+  /// The sensor cannot see through the floor: a floor candidate with more than this share of the scene
+  /// beyond it (more than floor_below_gates plane gates, away from the sensor) is not the floor. In a medium
+  /// bin whose floor a heap of flat flanges covers (seed 49) no floor region was large enough and the rim,
+  /// 0.1 m up, was taken: every part lay "below the floor" and was dropped.
+  double floor_below_fraction = 0.01;
+  double floor_below_gates = 5.0;
   double wall_max_tilt = 0.45;    ///< [rad] walls: normal within this of perpendicular to the floor normal
   int extra_planes = 6;              ///< outline rule: planes examined below min_fraction ...
   double min_extra_fraction = 0.005; ///< ... down to this share of the scene (walls seen at a grazing angle)
