@@ -195,19 +195,25 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
       // 2. Floor: facing the sensor, farthest from it, with one region larger than min_extent. Without a
       //    sensor position: the plane with most inliers (the first found).
       int floor = -1;
+      // A plane as (n, d) with n toward the sensor (else toward the scene centroid: parts lie above the floor).
+      const Vector3f ref = have_sensor ? s.sensor_position : centroid;
+      auto oriented = [&](const Plane& pl) {
+        const float sign = pl.normal.dot(ref) + pl.offset >= 0.0f ? 1.0f : -1.0f;
+        return Eigen::Vector4f(sign * pl.normal.x(), sign * pl.normal.y(), sign * pl.normal.z(), sign * pl.offset);
+      };
       if (have_sensor) {
         float farthest = -1.0f;
         for (std::size_t p = 0; p < planes.size(); ++p) {
           if (std::abs(planes[p].normal.dot(to_sensor)) < std::cos(float(s.floor_max_tilt))) continue;
           bool large = false;
           for (const auto& r : planes[p].regions) large = large || extent(scene, r) > s.min_extent;
-          const float dist = std::abs(planes[p].normal.dot(s.sensor_position) + planes[p].offset);
+          const Eigen::Vector4f f = oriented(planes[p]);
+          const float dist = f.head<3>().dot(s.sensor_position) + f[3];
           if (!large || dist <= farthest) continue;
           // Points beyond the plane, seen from the sensor: none can be behind the real floor.
-          const float side = planes[p].normal.dot(s.sensor_position) + planes[p].offset >= 0.0f ? 1.0f : -1.0f;
           const float beyond = -float(s.floor_below_gates) * gate;
           std::size_t below = 0;
-          for (const auto& q : scene.positions) below += side * (planes[p].normal.dot(q) + planes[p].offset) < beyond;
+          for (const auto& q : scene.positions) below += f.head<3>().dot(q) + f[3] < beyond;
           if (double(below) > s.floor_below_fraction * double(scene.size())) continue;
           farthest = dist;
           floor = int(p);
@@ -216,12 +222,7 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
         floor = 0;
       }
       out.floor_plane = floor;
-      if (floor >= 0) {  // oriented toward the sensor (else toward the scene centroid: parts lie above the floor)
-        const Plane& f = planes[std::size_t(floor)];
-        const Vector3f ref = have_sensor ? s.sensor_position : centroid;
-        const float sign = f.normal.dot(ref) + f.offset >= 0.0f ? 1.0f : -1.0f;
-        out.floor << sign * f.normal, sign * f.offset;
-      }
+      if (floor >= 0) out.floor = oriented(planes[std::size_t(floor)]);
       Vector3f up = floor >= 0 ? planes[std::size_t(floor)].normal
                                : (have_sensor ? (s.sensor_position - centroid).normalized() : planes[0].normal);
       // The floor's patches smaller than floor_keep_fraction x min_extent are kept: they are seen through
