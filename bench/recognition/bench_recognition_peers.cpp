@@ -287,6 +287,7 @@ void apply_vp_overrides(DetectSettings& s) {
     if (k == "scene_voxel") s.scene_voxel = v;
     else if (k == "curvature_fraction") s.curvature_fraction = v;
     else if (k == "max_reference_points") s.max_reference_points = int(v);
+    else if (k == "reference_points_per_model_area") s.reference_points_per_model_area = v;
     else if (k == "candidates_per_shell") s.candidates_per_shell = int(v);
     else if (k == "q2_per_q1") s.q2_per_q1 = int(v);
     else if (k == "max_bucket") s.max_bucket = int(v);

@@ -58,6 +58,11 @@ std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> build_hash(const V
   return h;
 }
 
+// How many parts' worth of surface the scene holds for model cloud m (both on the scene's voxel grid).
+double parts_worth(const PointCloud& scene, const PointCloud& model_cloud) {
+  return double(scene.size()) / double(std::max<std::size_t>(1, model_cloud.size()));
+}
+
 // A vote in compact form: pose of the model's centroid frame in the scene.
 struct CompactVote {
   Eigen::Vector3f t;
@@ -115,8 +120,14 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return scene.curvatures[a] > scene.curvatures[b]; });
   order.resize(std::size_t(s.curvature_fraction * double(order.size())));
   std::sort(order.begin(), order.end());
+  // A scene of many parts gets more reference points, so that the smallest part still gets enough of them
+  // (DetectSettings::reference_points_per_model_area).
+  double most_parts_worth = 0.0;
+  for (const auto& m : models) most_parts_worth = std::max(most_parts_worth, parts_worth(scene, m.cloud));
+  const double reference_points = std::clamp(s.reference_points_per_model_area * most_parts_worth,
+                                             double(s.max_reference_points), 4.0 * s.max_reference_points);
   std::vector<std::size_t> refs;
-  for (std::size_t i : strided_indices(order.size(), std::size_t(s.max_reference_points))) refs.push_back(order[i]);
+  for (std::size_t i : strided_indices(order.size(), std::size_t(std::lround(reference_points)))) refs.push_back(order[i]);
   result.reference_points = refs.size();
 
   registration::RegistrationTargetSettings rts;
@@ -233,9 +244,8 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
     result.matching_seconds += stage.seconds();
     stage = Timer();
     // More parts' worth of surface in the scene, more clusters to verify (DetectSettings::hypotheses_per_model_area).
-    const double parts_worth = double(scene.size()) / double(std::max<std::size_t>(1, m.cloud.size()));
-    const int max_hypotheses =
-        std::max(s.max_hypotheses, std::min(int(std::lround(s.hypotheses_per_model_area * parts_worth)), 4 * s.max_hypotheses));
+    const int max_hypotheses = std::max(
+        s.max_hypotheses, std::min(int(std::lround(s.hypotheses_per_model_area * parts_worth(scene, m.cloud))), 4 * s.max_hypotheses));
     internal::PoseClusteringSettings pcs;
     pcs.translation_cell = cell;
     pcs.rotation_radius = s.rotation_cluster;

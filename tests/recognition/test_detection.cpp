@@ -117,6 +117,21 @@ TEST(VectorPairDetection, SmallBinFindsAllVisibleInstancesWithoutFalsePositives)
     }
 }
 
+// Medium bin, seed 2 (flanges and hex nuts): the parts cover the floor and no piece of it between them spans
+// 1.5 flange diameters. No floor was found, so no bin structure was removed and 17 hex nuts were "found"
+// along the rim: 1 of 7 visible parts, 1 of 22 detections correct. The floor's pieces together span the bin.
+TEST(VectorPairDetection, FloorCoveredByPartsIsFoundFromItsPieces) {
+  BinEvaluationSettings s;
+  s.preset = "medium";
+  s.scenes = 1;
+  s.part_types = {"flange", "hex_nut"};
+  s.first_seed = 2;
+  const auto r = evaluate_on_bins(s);
+  ASSERT_EQ(r.instances, 7) << r.per_scene.front();
+  EXPECT_GE(r.found, 6) << r.per_scene.front();
+  EXPECT_LE(r.detections - r.correct_detections, 1) << r.per_scene.front();
+}
+
 // The evaluation takes any detector: one that reports every instance at its true pose scores 1 / 1,
 // one that reports nothing scores recall 0.
 TEST(BinEvaluation, PluggableDetectorIsScoredAgainstGroundTruth) {

@@ -249,7 +249,8 @@ TEST(GrfSwitching, MergeKeepsIndicesScoresAndPickOrder) {
 
 // `rpk recognize eval --preset medium --types flange,l_bracket,hex_nut --method auto` on one seed: flange and
 // L-bracket by GRF, hex nut by vector pairs, one joint verification.
-DetectResult detect_medium_bin(std::uint64_t seed, sim::BinScene& bin, SwitchingModels& models) {
+DetectResult detect_medium_bin(std::uint64_t seed, sim::BinScene& bin, SwitchingModels& models,
+                               const DetectSettings& vector_pairs = {}) {
   sim::BinSettings bs = sim::bin_preset("medium");
   bs.part_types = {"flange", "l_bracket", "hex_nut"};
   bs.seed = seed;
@@ -257,6 +258,7 @@ DetectResult detect_medium_bin(std::uint64_t seed, sim::BinScene& bin, Switching
   models.grf = {train_grf_model(sim::make_flange(), "flange"), train_grf_model(sim::make_l_bracket(), "l_bracket")};
   models.vector_pairs = {train_vector_pair_model(sim::make_hex_nut(), "hex_nut")};
   SwitchingSettings s;
+  s.vector_pairs = vector_pairs;
   s.sensor_position = bin.T_scene_scanner.translation().cast<float>();
   return detect_with_strategy_switching(bin.scan.cloud, models, s);
 }
@@ -334,6 +336,34 @@ TEST(GrfSwitching, LayerOfPartsOverTheFloorIsNotTheFloor) {
   }
   EXPECT_EQ(visible, 8);
   EXPECT_GE(found, 7);
+}
+
+// Medium bin, seed 9: 300 reference points over 15 parts' worth of surface left the two visible hex nuts
+// (visibility 0.27 and 0.39) without a reference point that matched; both were missed. With
+// DetectSettings::reference_points_per_model_area the scene gets ~1000 and both are found.
+TEST(GrfSwitching, ManyPartsGetMoreReferencePoints) {
+  auto nuts_found = [](const DetectSettings& vp, std::size_t* reference_points) {
+    sim::BinScene bin;
+    SwitchingModels models;
+    const DetectResult r = detect_medium_bin(9, bin, models, vp);
+    *reference_points = r.reference_points;
+    int found = 0;
+    for (const auto& p : bin.parts) {
+      if (p.type != "hex_nut" || p.visibility <= 0.25) continue;
+      double best = 1e9;
+      for (const auto& det : r.detections)
+        if (det.model == "hex_nut")
+          best = std::min(best, adds_error(models.vector_pairs[0].cloud, det.T_scene_model, p.T_scene_model) / models.vector_pairs[0].diameter);
+      found += best < 0.1;
+    }
+    return found;
+  };
+  std::size_t refs = 0, fixed_refs = 0;  // both detectors' reference points
+  EXPECT_EQ(nuts_found(DetectSettings{}, &refs), 2);
+  DetectSettings fixed;
+  fixed.reference_points_per_model_area = 0.0;  // always max_reference_points
+  EXPECT_LT(nuts_found(fixed, &fixed_refs), 2);
+  EXPECT_GT(refs, fixed_refs + 300);
 }
 
 TEST(GrfBadInput, FlatPlateSphereFewPointsAndNoPlanes) {

@@ -82,7 +82,7 @@ struct GrfDetectSettings {
   bool remove_dominant_plane = true;  ///< drop bin structure (floor, walls: large RANSAC planes) before matching
   double plane_distance = 1.0;      ///< plane inlier gate in scene voxels
   double plane_min_fraction = 0.02; ///< planes with fewer inliers (share of the scene) end the search
-  double plane_min_extent = 1.5;    ///< the floor needs a region larger than this x the largest diameter (internal/bin_structure.hpp)
+  double plane_min_extent = 1.5;    ///< the floor must span more than this x the largest diameter (internal/bin_structure.hpp)
   int max_planes = 8;               ///< RANSAC planes examined
   double floor_penetration = 0.1;   ///< [fraction of the diameter] poses reaching deeper below the bin floor are dropped
   bool verify_hypotheses = true;    ///< choose the consistent, collision-free subset (hypothesis_verification.hpp)

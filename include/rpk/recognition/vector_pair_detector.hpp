@@ -21,7 +21,11 @@ struct DetectSettings {
   int normal_neighbors = 15;
   double min_curvature = 0.0;       ///< S* (Eq. 2.8): surface variation lambda0 / sum at least this ...
   double curvature_fraction = 0.5;  ///< ... and within this top fraction of scene points by curvature
-  int max_reference_points = 300;   ///< P points used (evenly strided over S*)
+  int max_reference_points = 300;   ///< P points used (evenly strided over S*), at least ...
+  /// ... this x (scene points / smallest model's points), at most 4 x max_reference_points. 300 points leave
+  /// a hex nut in a bin of 15 parts with a handful or none; scenes of up to 300 / 90 = 3.3 parts' worth
+  /// (the bunny scans, the milk carton, small bins) keep 300. 0 = always max_reference_points.
+  double reference_points_per_model_area = 90.0;
   int candidates_per_shell = 20;   ///< Q1 scene candidates per P
   int q2_per_q1 = 1;                ///< Q2 candidates (at angle theta) per (P, Q1)
   double max_occurrence = 0.25;     ///< model pairs with Ph(v) / max Ph above this are not matched (Eq. 2.7)
@@ -53,7 +57,7 @@ struct DetectSettings {
   bool remove_dominant_plane = true;  ///< drop bin structure (floor, rims reaching the outline, walls) before matching
   double plane_distance = 1.0;      ///< plane inlier gate in scene voxels
   double plane_min_fraction = 0.02; ///< planes with fewer inliers (share of the scene) end the search
-  double plane_min_extent = 1.5;    ///< the floor needs a region larger than this x the largest diameter (internal/bin_structure.hpp)
+  double plane_min_extent = 1.5;    ///< the floor must span more than this x the largest diameter (internal/bin_structure.hpp)
   int max_planes = 8;               ///< RANSAC planes examined
   bool verify_hypotheses = true;    ///< choose the consistent, collision-free subset (hypothesis_verification.hpp)
   double verification_weight = 0.3; ///< w of the verification cost (collision vs scene consistency)

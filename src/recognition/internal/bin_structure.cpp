@@ -192,8 +192,10 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
           if (extent(scene, r) > s.min_extent)
             for (std::size_t k : r) removed[k] = 1;
     } else if (!planes.empty()) {
-      // 2. Floor: facing the sensor, farthest from it, with one region larger than min_extent. Without a
-      //    sensor position: the plane with most inliers (the first found).
+      // 2. Floor: facing the sensor, farthest from it, spanning more than min_extent with its regions that
+      //    are not patches seen through holes (a floor covered by 15 parts shows only pieces between them).
+      //    Without a sensor position: the plane with most inliers (the first found).
+      const double patch_extent = s.floor_keep_fraction * s.min_extent;
       int floor = -1;
       // A plane as (n, d) with n toward the sensor (else toward the scene centroid: parts lie above the floor).
       const Vector3f ref = have_sensor ? s.sensor_position : centroid;
@@ -202,22 +204,39 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
         return Eigen::Vector4f(sign * pl.normal.x(), sign * pl.normal.y(), sign * pl.normal.z(), sign * pl.offset);
       };
       if (have_sensor) {
-        float farthest = -1.0f;
+        struct Candidate {
+          int plane;
+          float dist;          // from the sensor
+          std::size_t inliers;
+        };
+        std::vector<Candidate> candidates;
         for (std::size_t p = 0; p < planes.size(); ++p) {
           if (std::abs(planes[p].normal.dot(to_sensor)) < std::cos(float(s.floor_max_tilt))) continue;
-          bool large = false;
-          for (const auto& r : planes[p].regions) large = large || extent(scene, r) > s.min_extent;
+          std::vector<std::size_t> pieces;
+          std::size_t inliers = 0;
+          for (const auto& r : planes[p].regions) {
+            inliers += r.size();
+            if (extent(scene, r) > patch_extent) pieces.insert(pieces.end(), r.begin(), r.end());
+          }
+          if (pieces.empty() || extent(scene, pieces) <= s.min_extent) continue;
           const Eigen::Vector4f f = oriented(planes[p]);
-          const float dist = f.head<3>().dot(s.sensor_position) + f[3];
-          if (!large || dist <= farthest) continue;
           // Points beyond the plane, seen from the sensor: none can be behind the real floor.
           const float beyond = -float(s.floor_below_gates) * gate;
           std::size_t below = 0;
           for (const auto& q : scene.positions) below += f.head<3>().dot(q) + f[3] < beyond;
           if (double(below) > s.floor_below_fraction * double(scene.size())) continue;
-          farthest = dist;
-          floor = int(p);
+          candidates.push_back({int(p), f.head<3>().dot(s.sensor_position) + f[3], inliers});
         }
+        // The farthest candidate; of candidates within one gate of it (one surface that RANSAC split into
+        // planes a fraction of a degree apart, the floor and a sliver of its edges), the one with most inliers.
+        float farthest = -1.0f;
+        for (const auto& c : candidates) farthest = std::max(farthest, c.dist);
+        std::size_t most = 0;
+        for (const auto& c : candidates)
+          if (c.dist >= farthest - gate && c.inliers > most) {
+            most = c.inliers;
+            floor = c.plane;
+          }
       } else {
         floor = 0;
       }
@@ -229,7 +248,7 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
       // holes of parts (a flange's bore and bolt holes), and removing them cost 27 of 44 flanges.
       if (floor >= 0)
         for (const auto& r : planes[std::size_t(floor)].regions)
-          if (extent(scene, r) > s.floor_keep_fraction * s.min_extent)
+          if (extent(scene, r) > patch_extent)
             for (std::size_t k : r) removed[k] = 1;
       // 3. Outline: 2D convex hull of the scene seen along the floor normal.
       const Vector3f ax = up.unitOrthogonal(), ay = up.cross(ax);

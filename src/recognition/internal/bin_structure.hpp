@@ -2,8 +2,10 @@
 // Bin structure removal shared by the vector-pair detector (thesis seed 003, chapter 2), the PPF baseline
 // and the GRF detector: up to max_planes sequential RANSAC planes, each split into connected inlier
 // regions, then each region classified as bin structure or not.
-//  - outline rule (default): the floor is the plane facing the sensor that lies farthest from it (and has
-//    a region larger than min_extent); its regions are removed except patches smaller than
+//  - outline rule (default): the floor is the plane facing the sensor that lies farthest from it (its
+//    regions larger than the hole patches below together span more than min_extent, and nothing lies
+//    beyond it; of planes within one gate of the farthest, the one with most inliers); its regions are
+//    removed except patches smaller than
 //    floor_keep_fraction x min_extent (the floor seen through a part's holes). Regions of other planes are bin
 //    structure when they reach the scene's outline (the 2D convex hull of the cloud seen along the floor
 //    normal: the bin rims), or when they are roughly perpendicular to the floor (walls) and touch such a
@@ -23,7 +25,7 @@ struct BinStructureSettings {
   float plane_distance = 0.001f;  ///< [scene unit] plane inlier gate
   double min_fraction = 0.02;     ///< a best plane with fewer inliers (share of the scene) ends the search
   double min_extent = 0.1;        ///< [scene unit] size rule: regions whose bounding-box diagonal exceeds this are
-                                  ///< removed; outline rule: the floor needs one region at least this large
+                                  ///< removed; outline rule: the floor's regions must span at least this
   float connect_gap = 0.003f;     ///< [scene unit] inliers closer than this belong to one region
   int max_planes = 8;             ///< RANSAC planes examined
   int ransac_iterations = 200;    ///< plane hypotheses per plane
