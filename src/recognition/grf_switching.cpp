@@ -75,6 +75,9 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   if (!models.vector_pairs.empty()) {
     DetectSettings v = s.vector_pairs;
     v.sensor_position = s.sensor_position;
+    // The floor from the GRF detector's coarser grid: on the hex nut's grid sloping heaps of a full bin
+    // are found as planes before the floor.
+    if (!parts.empty() && !v.floor.allFinite()) v.floor = parts.front().floor;
     v.parallel.num_threads = s.num_threads;
     if (joint) {
       v.verify_hypotheses = false;

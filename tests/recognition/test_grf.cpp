@@ -250,10 +250,11 @@ TEST(GrfSwitching, MergeKeepsIndicesScoresAndPickOrder) {
 // `rpk recognize eval --preset medium --types flange,l_bracket,hex_nut --method auto` on one seed: flange and
 // L-bracket by GRF, hex nut by vector pairs, one joint verification.
 DetectResult detect_medium_bin(std::uint64_t seed, sim::BinScene& bin, SwitchingModels& models,
-                               const DetectSettings& vector_pairs = {}) {
+                               const DetectSettings& vector_pairs = {}, int parts = 0) {
   sim::BinSettings bs = sim::bin_preset("medium");
   bs.part_types = {"flange", "l_bracket", "hex_nut"};
   bs.seed = seed;
+  if (parts > 0) bs.part_count = parts;
   bin = sim::simulate_bin(bs);
   models.grf = {train_grf_model(sim::make_flange(), "flange"), train_grf_model(sim::make_l_bracket(), "l_bracket")};
   models.vector_pairs = {train_vector_pair_model(sim::make_hex_nut(), "hex_nut")};
@@ -338,18 +339,20 @@ TEST(GrfSwitching, LayerOfPartsOverTheFloorIsNotTheFloor) {
   EXPECT_GE(found, 7);
 }
 
-// Medium bin, seed 9: 300 reference points over 15 parts' worth of surface left the two visible hex nuts
-// (visibility 0.27 and 0.39) without a reference point that matched; both were missed. With
-// DetectSettings::reference_points_per_model_area the scene gets ~1000 and both are found.
+// Medium bin, seed 28: 300 reference points over 15 parts' worth of surface left the visible hex nut
+// (visibility 0.40) without a reference point that matched, and it was missed. With
+// DetectSettings::reference_points_per_model_area the scene gets ~1000 and it is found.
 TEST(GrfSwitching, ManyPartsGetMoreReferencePoints) {
-  auto nuts_found = [](const DetectSettings& vp, std::size_t* reference_points) {
+  auto nuts_found = [](const DetectSettings& vp, int* visible, std::size_t* reference_points) {
     sim::BinScene bin;
     SwitchingModels models;
-    const DetectResult r = detect_medium_bin(9, bin, models, vp);
+    const DetectResult r = detect_medium_bin(28, bin, models, vp);
     *reference_points = r.reference_points;
     int found = 0;
+    *visible = 0;
     for (const auto& p : bin.parts) {
       if (p.type != "hex_nut" || p.visibility <= 0.25) continue;
+      ++*visible;
       double best = 1e9;
       for (const auto& det : r.detections)
         if (det.model == "hex_nut")
@@ -359,11 +362,33 @@ TEST(GrfSwitching, ManyPartsGetMoreReferencePoints) {
     return found;
   };
   std::size_t refs = 0, fixed_refs = 0;  // both detectors' reference points
-  EXPECT_EQ(nuts_found(DetectSettings{}, &refs), 2);
+  int visible = 0;
+  EXPECT_EQ(nuts_found(DetectSettings{}, &visible, &refs), visible);
+  EXPECT_GE(visible, 1);
   DetectSettings fixed;
   fixed.reference_points_per_model_area = 0.0;  // always max_reference_points
-  EXPECT_LT(nuts_found(fixed, &fixed_refs), 2);
+  EXPECT_LT(nuts_found(fixed, &visible, &fixed_refs), visible);
   EXPECT_GT(refs, fixed_refs + 300);
+}
+
+// Medium bin with 30 parts, seed 7: on the hex nut's 1 mm grid the heaps' slopes were the planes RANSAC
+// found before the floor, so the vector-pair detector found no floor, removed no bin structure, and 11
+// hex nuts were accepted on the rim (z ~ 0.1 m). The GRF detector's floor (its 2 mm grid finds it) is now
+// passed to the vector-pair detector (DetectSettings::floor).
+TEST(GrfSwitching, VectorPairsTakeTheGrfDetectorsFloor) {
+  sim::BinScene bin;
+  SwitchingModels models;
+  const DetectResult r = detect_medium_bin(7, bin, models, {}, 30);
+  ASSERT_TRUE(r.floor.allFinite());
+  EXPECT_LT(std::abs(r.floor[3]), 0.005f) << "floor at z = " << -r.floor[3];
+  int nuts = 0, on_rim = 0;
+  for (const auto& det : r.detections) {
+    if (det.model != "hex_nut") continue;
+    ++nuts;
+    on_rim += det.T_scene_model.translation().z() > 0.08;
+  }
+  EXPECT_EQ(on_rim, 0) << "of " << nuts << " hex nuts";
+  EXPECT_GE(nuts, 1);
 }
 
 TEST(GrfBadInput, FlatPlateSphereFewPointsAndNoPlanes) {

@@ -62,6 +62,10 @@ struct DetectSettings {
   bool verify_hypotheses = true;    ///< choose the consistent, collision-free subset (hypothesis_verification.hpp)
   double verification_weight = 0.3; ///< w of the verification cost (collision vs scene consistency)
   std::uint64_t seed = 1;           ///< RANSAC and annealing seed
+  /// Bin floor known from another detector's grid as (n, d), n toward the sensor: its points are the floor
+  /// (strategy switching passes the GRF detector's). NaN = find it. On the hex nut's 1 mm grid a bin of 30
+  /// parts offers sloping heaps as planes before its floor, which was never found.
+  Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
   double unit_ratio_limit = 100.0;  ///< scene / model size ratio beyond this: InvalidArgument (units)
   ParallelSettings parallel;
 };

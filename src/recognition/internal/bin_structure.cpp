@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numeric>
 #include "rpk/core/random.hpp"
 #include "rpk/search/kd_tree.hpp"
 
@@ -109,6 +110,41 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
     //    Outline rule: after the first plane below min_fraction, up to extra_planes more planes down to
     //    min_extra_fraction (walls seen at a grazing angle hold only 1-2 % of the scene).
     const bool outline = s.rule == BinStructureRule::outline;
+    // A floor known from another grid is the first plane (its inliers within known_floor_gates gates, for
+    // that grid's error), split into regions like any other.
+    const bool known_floor = outline && s.known_floor.allFinite();
+    auto add_plane = [&](const Vector3f& n, float d, const std::vector<std::size_t>& pool, float plane_gate) {
+      std::vector<char> inlier(scene.size(), 0);
+      for (std::size_t i : pool) inlier[i] = std::abs(n.dot(scene.positions[i]) + d) <= plane_gate;
+      Plane pl{n, d, {}};
+      const float gap = outline && wall_like(n) ? wall_gap : s.connect_gap;
+      std::vector<char> seen(scene.size(), 0);
+      for (std::size_t i : pool) {
+        if (!inlier[i] || seen[i]) continue;
+        std::vector<std::size_t> comp{i}, stack{i};
+        seen[i] = 1;
+        while (!stack.empty()) {
+          const std::size_t k = stack.back();
+          stack.pop_back();
+          tree.radius_unsorted(scene.positions[k], gap, nb);
+          for (const auto& x : nb)
+            if (inlier[x.index] && !seen[x.index]) {
+              seen[x.index] = 1;
+              stack.push_back(x.index);
+              comp.push_back(x.index);
+            }
+        }
+        pl.regions.push_back(std::move(comp));
+      }
+      for (std::size_t i : pool)
+        if (inlier[i]) assigned[i] = 1;
+      planes.push_back(std::move(pl));
+    };
+    if (known_floor) {
+      std::vector<std::size_t> all(scene.size());
+      std::iota(all.begin(), all.end(), std::size_t(0));
+      add_plane(s.known_floor.head<3>(), s.known_floor[3], all, float(s.known_floor_gates) * gate);
+    }
     int small_planes = 0;
     for (int plane = 0; plane < s.max_planes + (outline ? s.extra_planes : 0); ++plane) {
       std::vector<std::size_t> pool;
@@ -158,31 +194,7 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
       if (small && (!outline || ++small_planes > s.extra_planes)) break;
       if (best < 10 || double(best) < (outline ? s.min_extra_fraction : s.min_fraction) * double(scene.size())) break;
       if (!small && plane >= s.max_planes) break;
-      std::vector<char> inlier(scene.size(), 0);
-      for (std::size_t i : pool) inlier[i] = std::abs(best_n.dot(scene.positions[i]) + best_d) <= gate;
-      Plane pl{best_n, best_d, {}};
-      const float gap = s.rule == BinStructureRule::outline && wall_like(best_n) ? wall_gap : s.connect_gap;
-      std::vector<char> seen(scene.size(), 0);
-      for (std::size_t i : pool) {
-        if (!inlier[i] || seen[i]) continue;
-        std::vector<std::size_t> comp{i}, stack{i};
-        seen[i] = 1;
-        while (!stack.empty()) {
-          const std::size_t k = stack.back();
-          stack.pop_back();
-          tree.radius_unsorted(scene.positions[k], gap, nb);
-          for (const auto& x : nb)
-            if (inlier[x.index] && !seen[x.index]) {
-              seen[x.index] = 1;
-              stack.push_back(x.index);
-              comp.push_back(x.index);
-            }
-        }
-        pl.regions.push_back(std::move(comp));
-      }
-      for (std::size_t i : pool)
-        if (inlier[i]) assigned[i] = 1;
-      planes.push_back(std::move(pl));
+      add_plane(best_n, best_d, pool, gate);
     }
     out.planes = int(planes.size());
 
@@ -203,7 +215,9 @@ BinStructureResult remove_bin_structure(const PointCloud& scene, const BinStruct
         const float sign = pl.normal.dot(ref) + pl.offset >= 0.0f ? 1.0f : -1.0f;
         return Eigen::Vector4f(sign * pl.normal.x(), sign * pl.normal.y(), sign * pl.normal.z(), sign * pl.offset);
       };
-      if (have_sensor) {
+      if (known_floor) {
+        floor = 0;
+      } else if (have_sensor) {
         struct Candidate {
           int plane;
           float dist;          // from the sensor

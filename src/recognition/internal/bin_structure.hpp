@@ -46,6 +46,10 @@ struct BinStructureSettings {
   double min_extra_fraction = 0.005; ///< ... down to this share of the scene (walls seen at a grazing angle)
   double wall_gap_spacings = 6.0;  ///< wall regions grow and touch with this x the median point spacing (at least connect_gap)
   float outline_margin = 0.0f;    ///< [scene unit] a region within this of the outline reaches it; 0 = connect_gap
+  /// Outline rule: a floor found before (n, d; n toward the sensor). Its points within known_floor_gates x
+  /// plane_distance are the first plane, and that plane is the floor. NaN = find the floor.
+  Eigen::Vector4f known_floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
+  double known_floor_gates = 2.0;
 };
 
 struct BinStructureResult {
@@ -73,6 +77,7 @@ BinStructureSettings bin_structure_settings_from(const DetectorSettings& s, floa
   bss.max_planes = s.max_planes;
   bss.seed = s.seed;
   bss.sensor_position = s.sensor_position;
+  if constexpr (requires { s.floor; }) bss.known_floor = s.floor;
   return bss;
 }
 
