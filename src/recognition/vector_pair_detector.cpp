@@ -226,7 +226,12 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
       return std::tie(a.second.x, a.second.y, a.second.z) < std::tie(b.second.x, b.second.y, b.second.z);
     });
     std::unordered_map<internal::VoteCell, char, internal::VoteCellHash> keep_cell;
-    for (std::size_t k = 0; k < std::min<std::size_t>(ranked.size(), std::size_t(s.voting_cells)); ++k)
+    // More parts' worth of surface in the scene, more clusters to verify (DetectSettings::hypotheses_per_model_area),
+    // and as many more translation cells to take them from.
+    const int max_hypotheses = std::max(
+        s.max_hypotheses, std::min(int(std::lround(s.hypotheses_per_model_area * parts_worth(scene, m.cloud))), 4 * s.max_hypotheses));
+    const std::size_t voting_cells = std::size_t(s.voting_cells) * std::size_t(max_hypotheses) / std::size_t(std::max(1, s.max_hypotheses));
+    for (std::size_t k = 0; k < std::min(ranked.size(), voting_cells); ++k)
       for (int dx = -1; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy)
           for (int dz = -1; dz <= 1; ++dz) keep_cell[{ranked[k].second.x + dx, ranked[k].second.y + dy, ranked[k].second.z + dz}] = 1;
@@ -243,9 +248,6 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
     per_ref.shrink_to_fit();
     result.matching_seconds += stage.seconds();
     stage = Timer();
-    // More parts' worth of surface in the scene, more clusters to verify (DetectSettings::hypotheses_per_model_area).
-    const int max_hypotheses = std::max(
-        s.max_hypotheses, std::min(int(std::lround(s.hypotheses_per_model_area * parts_worth(scene, m.cloud))), 4 * s.max_hypotheses));
     internal::PoseClusteringSettings pcs;
     pcs.translation_cell = cell;
     pcs.rotation_radius = s.rotation_cluster;

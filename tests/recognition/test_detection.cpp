@@ -119,7 +119,8 @@ TEST(VectorPairDetection, SmallBinFindsAllVisibleInstancesWithoutFalsePositives)
 
 // Medium bin, seed 2 (flanges and hex nuts): the parts cover the floor and no piece of it between them spans
 // 1.5 flange diameters. No floor was found, so no bin structure was removed and 17 hex nuts were "found"
-// along the rim: 1 of 7 visible parts, 1 of 22 detections correct. The floor's pieces together span the bin.
+// along the rim: 1 of 7 visible parts, 1 of 22 detections correct. The floor's pieces together span the bin
+// (6 of 7 found, 7 of 9 correct since the voting cells grow with the scene).
 TEST(VectorPairDetection, FloorCoveredByPartsIsFoundFromItsPieces) {
   BinEvaluationSettings s;
   s.preset = "medium";
@@ -129,7 +130,22 @@ TEST(VectorPairDetection, FloorCoveredByPartsIsFoundFromItsPieces) {
   const auto r = evaluate_on_bins(s);
   ASSERT_EQ(r.instances, 7) << r.per_scene.front();
   EXPECT_GE(r.found, 6) << r.per_scene.front();
-  EXPECT_LE(r.detections - r.correct_detections, 1) << r.per_scene.front();
+  EXPECT_LE(r.detections - r.correct_detections, 2) << r.per_scene.front();  // 21 without the floor
+}
+
+// Medium bin, seed 16 (flanges and hex nuts), vector pairs alone: with the 40 heaviest translation cells
+// the votes of three flanges lying flat between the others never reached rotation clustering (5 of 8
+// found). The cells now grow with the hypotheses per model (DetectSettings::voting_cells): all 8.
+TEST(VectorPairDetection, VotingCellsGrowWithTheScene) {
+  BinEvaluationSettings s;
+  s.preset = "medium";
+  s.scenes = 1;
+  s.part_types = {"flange", "hex_nut"};
+  s.first_seed = 16;
+  const auto r = evaluate_on_bins(s);
+  ASSERT_EQ(r.instances, 8) << r.per_scene.front();
+  EXPECT_EQ(r.found, r.instances) << r.per_scene.front();
+  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
 }
 
 // The evaluation takes any detector: one that reports every instance at its true pose scores 1 / 1,

@@ -32,7 +32,10 @@ struct DetectSettings {
   bool weight_by_bucket = false;    ///< vote weight 1 / bucket size (else 1 per hash hit)
   int max_bucket = 16;              ///< model pairs per descriptor key at most (frequent keys thinned evenly)
   double translation_cell = 0.125;  ///< voting cell, fraction of the diameter
-  int voting_cells = 40;            ///< heaviest translation cells (with neighbours) passed to rotation clustering
+  /// Heaviest translation cells (with neighbours) passed to rotation clustering, times the hypotheses per
+  /// model over max_hypotheses (below): a bin of 15 parts gets up to 160. With 40 the votes of flanges
+  /// lying flat between the others never reached clustering (vector pairs alone, medium bins: 81 of 109).
+  int voting_cells = 40;
   double rotation_cluster = 0.35;   ///< [rad] rotation clustering radius
   int max_hypotheses = 25;          ///< clusters verified per model, at least ...
   /// ... this x (scene points / model points) (both on the scene's voxel grid: how many parts' worth of
