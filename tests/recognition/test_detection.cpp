@@ -117,17 +117,22 @@ TEST(VectorPairDetection, SmallBinFindsAllVisibleInstancesWithoutFalsePositives)
     }
 }
 
+// One medium bin (15 parts) of flanges and hex nuts, vector pairs alone, scored against its ground truth.
+BinEvaluationResult evaluate_medium_flange_nut_bin(std::uint64_t seed) {
+  BinEvaluationSettings s;
+  s.preset = "medium";
+  s.scenes = 1;
+  s.part_types = {"flange", "hex_nut"};
+  s.first_seed = seed;
+  return evaluate_on_bins(s);
+}
+
 // Medium bin, seed 2 (flanges and hex nuts): the parts cover the floor and no piece of it between them spans
 // 1.5 flange diameters. No floor was found, so no bin structure was removed and 17 hex nuts were "found"
 // along the rim: 1 of 7 visible parts, 1 of 22 detections correct. The floor's pieces together span the bin
 // (6 of 7 found, 7 of 9 correct since the voting cells grow with the scene).
 TEST(VectorPairDetection, FloorCoveredByPartsIsFoundFromItsPieces) {
-  BinEvaluationSettings s;
-  s.preset = "medium";
-  s.scenes = 1;
-  s.part_types = {"flange", "hex_nut"};
-  s.first_seed = 2;
-  const auto r = evaluate_on_bins(s);
+  const auto r = evaluate_medium_flange_nut_bin(2);
   ASSERT_EQ(r.instances, 7) << r.per_scene.front();
   EXPECT_GE(r.found, 6) << r.per_scene.front();
   EXPECT_LE(r.detections - r.correct_detections, 2) << r.per_scene.front();  // 21 without the floor
@@ -137,12 +142,7 @@ TEST(VectorPairDetection, FloorCoveredByPartsIsFoundFromItsPieces) {
 // the votes of three flanges lying flat between the others never reached rotation clustering (5 of 8
 // found). The cells now grow with the hypotheses per model (DetectSettings::voting_cells): all 8.
 TEST(VectorPairDetection, VotingCellsGrowWithTheScene) {
-  BinEvaluationSettings s;
-  s.preset = "medium";
-  s.scenes = 1;
-  s.part_types = {"flange", "hex_nut"};
-  s.first_seed = 16;
-  const auto r = evaluate_on_bins(s);
+  const auto r = evaluate_medium_flange_nut_bin(16);
   ASSERT_EQ(r.instances, 8) << r.per_scene.front();
   EXPECT_EQ(r.found, r.instances) << r.per_scene.front();
   EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
