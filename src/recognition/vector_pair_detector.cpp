@@ -63,6 +63,11 @@ double parts_worth(const PointCloud& scene, const PointCloud& model_cloud) {
   return double(scene.size()) / double(std::max<std::size_t>(1, model_cloud.size()));
 }
 
+// A count that grows with the scene: per_part x parts' worth, at least `base`, at most 4 x base.
+std::size_t grown_with_scene(int base, double per_part, double parts) {
+  return std::size_t(std::lround(std::clamp(per_part * parts, double(base), 4.0 * double(base))));
+}
+
 // A vote in compact form: pose of the model's centroid frame in the scene.
 struct CompactVote {
   Eigen::Vector3f t;
@@ -124,10 +129,10 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   // (DetectSettings::reference_points_per_model_area).
   double most_parts_worth = 0.0;
   for (const auto& m : models) most_parts_worth = std::max(most_parts_worth, parts_worth(scene, m.cloud));
-  const double reference_points = std::clamp(s.reference_points_per_model_area * most_parts_worth,
-                                             double(s.max_reference_points), 4.0 * s.max_reference_points);
+  const std::size_t reference_points =
+      grown_with_scene(s.max_reference_points, s.reference_points_per_model_area, most_parts_worth);
   std::vector<std::size_t> refs;
-  for (std::size_t i : strided_indices(order.size(), std::size_t(std::lround(reference_points)))) refs.push_back(order[i]);
+  for (std::size_t i : strided_indices(order.size(), reference_points)) refs.push_back(order[i]);
   result.reference_points = refs.size();
 
   registration::RegistrationTargetSettings rts;
@@ -228,9 +233,8 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
     std::unordered_map<internal::VoteCell, char, internal::VoteCellHash> keep_cell;
     // More parts' worth of surface in the scene, more clusters to verify (DetectSettings::hypotheses_per_model_area),
     // and as many more translation cells to take them from.
-    const int max_hypotheses = std::max(
-        s.max_hypotheses, std::min(int(std::lround(s.hypotheses_per_model_area * parts_worth(scene, m.cloud))), 4 * s.max_hypotheses));
-    const std::size_t voting_cells = std::size_t(s.voting_cells) * std::size_t(max_hypotheses) / std::size_t(std::max(1, s.max_hypotheses));
+    const std::size_t max_hypotheses = grown_with_scene(s.max_hypotheses, s.hypotheses_per_model_area, parts_worth(scene, m.cloud));
+    const std::size_t voting_cells = std::size_t(s.voting_cells) * max_hypotheses / std::size_t(std::max(1, s.max_hypotheses));
     for (std::size_t k = 0; k < std::min(ranked.size(), voting_cells); ++k)
       for (int dx = -1; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy)
@@ -251,7 +255,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
     internal::PoseClusteringSettings pcs;
     pcs.translation_cell = cell;
     pcs.rotation_radius = s.rotation_cluster;
-    pcs.max_clusters = max_hypotheses * 4;
+    pcs.max_clusters = int(max_hypotheses) * 4;
     std::vector<internal::PoseCluster> all_clusters = internal::cluster_poses(votes, pcs, s.parallel.num_threads);
     // At most a few rotations per location: a rotationally symmetric part otherwise fills every slot
     // with rotated copies of itself and hides the other instances.
@@ -262,7 +266,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
         near += (k.T_scene_model.translation() - c.T_scene_model.translation()).norm() < s.location_radius * m.diameter;
       if (near >= s.max_hypotheses_per_location) continue;
       clusters.push_back(c);
-      if (clusters.size() >= std::size_t(max_hypotheses)) break;
+      if (clusters.size() >= max_hypotheses) break;
     }
     const Isometry3d T_centroid_model = Isometry3d(Eigen::Translation3d(-c_model));
     for (auto& c : clusters) c.T_scene_model = c.T_scene_model * T_centroid_model;

@@ -272,6 +272,23 @@ double best_error(const Detection& det, const PointCloud& model, double diameter
   return best;
 }
 
+// Instances of `type` with visibility > 0.25 (counted into *visible) that a detection of that type matches
+// within ADD-S < 10 % D (flange and hex nut are symmetric).
+int visible_found(const DetectResult& r, const sim::BinScene& bin, const std::string& type, const PointCloud& model,
+                  double diameter, int* visible) {
+  int found = 0;
+  *visible = 0;
+  for (const auto& p : bin.parts) {
+    if (p.type != type || p.visibility <= 0.25) continue;
+    ++*visible;
+    double best = 1e9;
+    for (const auto& det : r.detections)
+      if (det.model == type) best = std::min(best, adds_error(model, det.T_scene_model, p.T_scene_model) / diameter);
+    found += best < 0.1;
+  }
+  return found;
+}
+
 // Medium bin, seed 32: flat flanges cover most of the floor. On the joint verification's 1 mm grid (the
 // hex nut's voxel) the bin rim, 0.1 m up, was taken for the floor and every candidate lay below it: no
 // detection at all. With the GRF detector's floor all six visible flanges are found.
@@ -282,16 +299,8 @@ TEST(GrfSwitching, JointVerificationUsesTheDetectorsFloor) {
   ASSERT_TRUE(r.floor.allFinite());
   EXPECT_GT(r.floor.head<3>().dot(Vector3f::UnitZ()), 0.99f);
   EXPECT_LT(std::abs(r.floor[3]), 0.01f) << "floor at z = " << -r.floor[3];
-  const GrfModel& flange = models.grf[0];
   int visible = 0;
-  for (const auto& p : bin.parts) {
-    if (p.type != "flange" || p.visibility <= 0.25) continue;
-    ++visible;
-    double best = 1e9;
-    for (const auto& det : r.detections)
-      if (det.model == "flange") best = std::min(best, adds_error(flange.cloud, det.T_scene_model, p.T_scene_model) / flange.diameter);
-    EXPECT_LT(best, 0.1) << "flange " << p.instance_id << " (visibility " << p.visibility << ") missed";
-  }
+  EXPECT_EQ(visible_found(r, bin, "flange", models.grf[0].cloud, models.grf[0].diameter, &visible), visible);
   EXPECT_EQ(visible, 6);
 }
 
@@ -325,16 +334,8 @@ TEST(GrfSwitching, LayerOfPartsOverTheFloorIsNotTheFloor) {
   if (r.floor.allFinite()) {
     EXPECT_LT(std::abs(r.floor[3]), 0.005f) << "floor at z = " << -r.floor[3] << " (the real floor is at 0)";
   }
-  int visible = 0, found = 0;
-  for (const auto& p : bin.parts) {
-    if (p.type != "flange" || p.visibility <= 0.25) continue;
-    ++visible;
-    double best = 1e9;
-    for (const auto& det : r.detections)
-      if (det.model == "flange")
-        best = std::min(best, adds_error(models.grf[0].cloud, det.T_scene_model, p.T_scene_model) / models.grf[0].diameter);
-    found += best < 0.1;
-  }
+  int visible = 0;
+  const int found = visible_found(r, bin, "flange", models.grf[0].cloud, models.grf[0].diameter, &visible);
   EXPECT_EQ(visible, 8);
   EXPECT_GE(found, 7);
 }
@@ -348,18 +349,7 @@ TEST(GrfSwitching, ManyPartsGetMoreReferencePoints) {
     SwitchingModels models;
     const DetectResult r = detect_medium_bin(28, bin, models, vp);
     *reference_points = r.reference_points;
-    int found = 0;
-    *visible = 0;
-    for (const auto& p : bin.parts) {
-      if (p.type != "hex_nut" || p.visibility <= 0.25) continue;
-      ++*visible;
-      double best = 1e9;
-      for (const auto& det : r.detections)
-        if (det.model == "hex_nut")
-          best = std::min(best, adds_error(models.vector_pairs[0].cloud, det.T_scene_model, p.T_scene_model) / models.vector_pairs[0].diameter);
-      found += best < 0.1;
-    }
-    return found;
+    return visible_found(r, bin, "hex_nut", models.vector_pairs[0].cloud, models.vector_pairs[0].diameter, visible);
   };
   std::size_t refs = 0, fixed_refs = 0;  // both detectors' reference points
   int visible = 0;
