@@ -11,6 +11,7 @@ rpk_add_module(recognition
     internal/scene_preparation.cpp
     internal/hypothesis_refinement.cpp
     internal/detection_selection.cpp
+    internal/explained_points.cpp
     hypothesis_verification.cpp
     bin_evaluation.cpp
     ppf_feature.cpp

@@ -184,6 +184,11 @@ std::vector<internal::PoseCluster> without_symmetric_duplicates(const std::vecto
   return kept;
 }
 
+// Clusters refined per model: hypotheses_per_patch x scene patches, at least max_hypotheses, at most 4 x that.
+int hypotheses_for(const GrfDetectSettings& s, std::size_t patches) {
+  return int(std::lround(std::clamp(s.hypotheses_per_patch * double(patches), double(s.max_hypotheses), 4.0 * s.max_hypotheses)));
+}
+
 // Median distance to the nearest other point over about 500 evenly strided points.
 float median_neighbor_distance(const PointCloud& cloud, const KdTree& tree) {
   std::vector<float> d;
@@ -266,12 +271,14 @@ DetectResult detect_grf(const PointCloud& scene_in, const std::vector<GrfModel>&
     // Cluster poses of the model centroid (so rotation differences do not spread translations).
     const Isometry3d to_centroid(Eigen::Translation3d(m.centroid.cast<double>()));
     for (auto& v : votes) v.T_scene_model = v.T_scene_model * to_centroid;
+    // A scene of many faces holds many parts: more clusters to refine (GrfDetectSettings::hypotheses_per_patch).
+    const int max_hypotheses = hypotheses_for(s, patches.size());
     internal::PoseClusteringSettings cs;
     cs.translation_cell = s.cluster_translation * m.diameter;
     cs.rotation_radius = s.cluster_rotation;
-    cs.max_clusters = 4 * s.max_hypotheses;
+    cs.max_clusters = 4 * max_hypotheses;
     const std::vector<internal::PoseCluster> clusters = without_symmetric_duplicates(
-        internal::cluster_poses(votes, cs), m.cloud, to_centroid.inverse(), s.duplicate_distance * m.diameter, s.max_hypotheses);
+        internal::cluster_poses(votes, cs), m.cloud, to_centroid.inverse(), s.duplicate_distance * m.diameter, max_hypotheses);
     std::vector<internal::Hypothesis> hypotheses;
     for (const auto& c : clusters) hypotheses.push_back({c.T_scene_model * to_centroid.inverse(), c.votes});
     internal::RefinementSettings rs = refinement;

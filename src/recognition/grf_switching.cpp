@@ -1,9 +1,11 @@
 // Strategy switching between GRF matching and vector pairs per model (thesis seed 003, chapter 3,
 // Table 3.2): both detectors on one scene, detections merged (see grf_switching.hpp).
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include "internal/bin_structure.hpp"
 #include "internal/detection_selection.hpp"
+#include "internal/explained_points.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/core/timer.hpp"
 #include "rpk/features/normals.hpp"
@@ -50,6 +52,38 @@ DetectResult merge_detect_results(const std::vector<DetectResult>& parts, const 
   return out;
 }
 
+namespace {
+
+// Smallest and largest diameter over both lists (at least one model).
+std::pair<double, double> diameter_range(const SwitchingModels& models) {
+  double dmin = std::numeric_limits<double>::max(), dmax = 0.0;
+  for (const auto& m : models.grf) dmin = std::min(dmin, m.diameter), dmax = std::max(dmax, m.diameter);
+  for (const auto& m : models.vector_pairs) dmin = std::min(dmin, m.diameter), dmax = std::max(dmax, m.diameter);
+  return {dmin, dmax};
+}
+
+// Verification scene of the joint selection: voxel grid of the smallest model's scene_voxel, normals toward
+// the sensor.
+PointCloud verification_cloud(const PointCloud& scene, const SwitchingModels& models, const SwitchingSettings& s) {
+  VoxelDownsampleSettings vs;
+  vs.voxel_size = float(s.grf.scene_voxel * diameter_range(models).first);
+  vs.num_threads = s.num_threads;
+  PointCloud cloud;
+  cloud.positions = voxel_downsample(remove_non_finite(scene), vs).cloud.positions;
+  NormalSettings ns;
+  ns.k = s.grf.normal_neighbors;
+  ns.viewpoint = s.sensor_position;
+  ns.compute_curvature = false;
+  ns.num_threads = s.num_threads;
+  estimate_normals(cloud, ns);
+  std::vector<std::size_t> valid;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (cloud.normals[i].allFinite()) valid.push_back(i);
+  return select(cloud, valid);
+}
+
+}  // namespace
+
 DetectResult detect_with_strategy_switching(const PointCloud& scene, const SwitchingModels& models, const SwitchingSettings& s) {
   Timer timer;
   if (models.grf.empty() && models.vector_pairs.empty()) throw InvalidArgument("detect_with_strategy_switching: no models given");
@@ -72,41 +106,48 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
     parts.push_back(detect_grf(scene, models.grf, g));
     offsets.push_back(0);
   }
-  if (!models.vector_pairs.empty()) {
-    DetectSettings v = s.vector_pairs;
-    v.sensor_position = s.sensor_position;
-    // The floor from the GRF detector's coarser grid: on the hex nut's grid sloping heaps of a full bin
-    // are found as planes before the floor.
-    if (!parts.empty() && !v.floor.allFinite()) v.floor = parts.front().floor;
-    v.parallel.num_threads = s.num_threads;
-    if (joint) {
-      v.verify_hypotheses = false;
-      v.nms_distance = 0.0;
-    }
+  if (models.vector_pairs.empty()) return merge_detect_results(parts, offsets, s.sensor_position);
+
+  DetectSettings v = s.vector_pairs;
+  v.sensor_position = s.sensor_position;
+  // The floor from the GRF detector's coarser grid: on the hex nut's grid sloping heaps of a full bin
+  // are found as planes before the floor.
+  if (!parts.empty() && !v.floor.allFinite()) v.floor = parts.front().floor;
+  v.parallel.num_threads = s.num_threads;
+  if (!joint) {
     parts.push_back(detect_vector_pairs(scene, models.vector_pairs, v));
     offsets.push_back(int(models.grf.size()));
+    return merge_detect_results(parts, offsets, s.sensor_position);
   }
+  v.verify_hypotheses = false;
+  v.nms_distance = 0.0;
+  const PointCloud cloud = verification_cloud(scene, models, s);
+  std::vector<internal::SelectionModel> selection = internal::selection_models(models.grf);
+  internal::SelectionSettings ss = internal::selection_settings(s.grf);
+  ss.sensor_position = s.sensor_position;
+  ss.floor_penetration = s.grf.floor_penetration;
+  // The vector pairs look where the GRF detections that verification accepts on their own leave the scene
+  // unexplained (SwitchingSettings::explained_gate). All GRF candidates still go to the joint verification.
+  const PointCloud* vp_scene = &scene;
+  PointCloud unexplained;
+  if (s.explained_gate > 0.0 && !parts.front().detections.empty()) {
+    DetectResult grf_only;
+    ss.floor = parts.front().floor;
+    internal::select_detections(cloud, parts.front().detections, selection, ss, grf_only);
+    parts.front().verification_seconds += grf_only.verification_seconds;
+    std::vector<const PointCloud*> clouds;
+    std::vector<double> diameters;
+    for (const auto& m : models.grf) {
+      clouds.push_back(&m.cloud);
+      diameters.push_back(m.diameter);
+    }
+    unexplained = internal::without_explained_points(remove_non_finite(scene), grf_only.detections, clouds, diameters, s.explained_gate);
+    if (unexplained.size() >= 10) vp_scene = &unexplained;
+  }
+  parts.push_back(detect_vector_pairs(*vp_scene, models.vector_pairs, v));
+  offsets.push_back(int(models.grf.size()));
   DetectResult merged = merge_detect_results(parts, offsets, s.sensor_position);
-  if (!joint || merged.detections.empty()) return merged;
-  // Verification scene: voxel grid of the smallest model's scene_voxel, normals toward the sensor.
-  double dmin = models.grf.front().diameter;
-  for (const auto& m : models.grf) dmin = std::min(dmin, m.diameter);
-  for (const auto& m : models.vector_pairs) dmin = std::min(dmin, m.diameter);
-  VoxelDownsampleSettings vs;
-  vs.voxel_size = float(s.grf.scene_voxel * dmin);
-  vs.num_threads = s.num_threads;
-  PointCloud cloud;
-  cloud.positions = voxel_downsample(remove_non_finite(scene), vs).cloud.positions;
-  NormalSettings ns;
-  ns.k = s.grf.normal_neighbors;
-  ns.viewpoint = s.sensor_position;
-  ns.compute_curvature = false;
-  ns.num_threads = s.num_threads;
-  estimate_normals(cloud, ns);
-  std::vector<std::size_t> valid;
-  for (std::size_t i = 0; i < cloud.size(); ++i)
-    if (cloud.normals[i].allFinite()) valid.push_back(i);
-  cloud = select(cloud, valid);
+  if (merged.detections.empty()) return merged;
   // The bin floor (physically impossible poses below it are rejected): the one the GRF detector found on
   // its grid, else the vector-pair detector's (merged.floor), else one found here. On the verification grid
   // (the smallest model's voxel, 1 mm with a hex nut) a medium bin whose floor is mostly covered by flat
@@ -114,19 +155,13 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   // lay below it.
   Eigen::Vector4f floor = merged.floor;
   if (!floor.allFinite()) {
-    double dmax = 0.0;
-    for (const auto& m : models.grf) dmax = std::max(dmax, m.diameter);
-    for (const auto& m : models.vector_pairs) dmax = std::max(dmax, m.diameter);
+    const auto [dmin, dmax] = diameter_range(models);
     GrfDetectSettings floor_settings = s.grf;
     floor_settings.sensor_position = s.sensor_position;
-    floor = internal::remove_bin_structure(cloud, internal::bin_structure_settings_from(floor_settings, vs.voxel_size, dmax)).floor;
+    floor = internal::remove_bin_structure(cloud, internal::bin_structure_settings_from(floor_settings, float(s.grf.scene_voxel * dmin), dmax)).floor;
   }
-  std::vector<internal::SelectionModel> selection = internal::selection_models(models.grf);
   for (const auto& m : internal::selection_models(models.vector_pairs)) selection.push_back(m);
-  internal::SelectionSettings ss = internal::selection_settings(s.grf);
-  ss.sensor_position = s.sensor_position;
   ss.floor = floor;
-  ss.floor_penetration = s.grf.floor_penetration;
   DetectResult out = merged;
   out.detections.clear();
   out.pick_order.clear();

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <cmath>
 #include <numbers>
+#include "recognition/internal/explained_points.hpp"
 #include "recognition/recognition_scenes.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/recognition/bin_evaluation.hpp"
@@ -14,6 +15,7 @@
 #include "rpk/recognition/grf_switching.hpp"
 #include "rpk/recognition/vector_pair_model.hpp"
 #include "rpk/sim/bin_scene.hpp"
+#include "rpk/sim/mesh_tools.hpp"
 #include "rpk/sim/parts.hpp"
 #include "rpk/sim/primitives.hpp"
 
@@ -249,8 +251,8 @@ TEST(GrfSwitching, MergeKeepsIndicesScoresAndPickOrder) {
 
 // `rpk recognize eval --preset medium --types flange,l_bracket,hex_nut --method auto` on one seed: flange and
 // L-bracket by GRF, hex nut by vector pairs, one joint verification.
-DetectResult detect_medium_bin(std::uint64_t seed, sim::BinScene& bin, SwitchingModels& models,
-                               const DetectSettings& vector_pairs = {}, int parts = 0) {
+DetectResult detect_medium_bin(std::uint64_t seed, sim::BinScene& bin, SwitchingModels& models, SwitchingSettings s = {},
+                               int parts = 0) {
   sim::BinSettings bs = sim::bin_preset("medium");
   bs.part_types = {"flange", "l_bracket", "hex_nut"};
   bs.seed = seed;
@@ -258,8 +260,6 @@ DetectResult detect_medium_bin(std::uint64_t seed, sim::BinScene& bin, Switching
   bin = sim::simulate_bin(bs);
   models.grf = {train_grf_model(sim::make_flange(), "flange"), train_grf_model(sim::make_l_bracket(), "l_bracket")};
   models.vector_pairs = {train_vector_pair_model(sim::make_hex_nut(), "hex_nut")};
-  SwitchingSettings s;
-  s.vector_pairs = vector_pairs;
   s.sensor_position = bin.T_scene_scanner.translation().cast<float>();
   return detect_with_strategy_switching(bin.scan.cloud, models, s);
 }
@@ -273,7 +273,7 @@ double best_error(const Detection& det, const PointCloud& model, double diameter
 }
 
 // Instances of `type` with visibility > 0.25 (counted into *visible) that a detection of that type matches
-// within ADD-S < 10 % D (flange and hex nut are symmetric).
+// within 10 % D: ADD for the L-bracket, ADD-S for the symmetric flange and hex nut.
 int visible_found(const DetectResult& r, const sim::BinScene& bin, const std::string& type, const PointCloud& model,
                   double diameter, int* visible) {
   int found = 0;
@@ -283,7 +283,9 @@ int visible_found(const DetectResult& r, const sim::BinScene& bin, const std::st
     ++*visible;
     double best = 1e9;
     for (const auto& det : r.detections)
-      if (det.model == type) best = std::min(best, adds_error(model, det.T_scene_model, p.T_scene_model) / diameter);
+      if (det.model == type)
+        best = std::min(best, (type == "l_bracket" ? add_error(model, det.T_scene_model, p.T_scene_model)
+                                                   : adds_error(model, det.T_scene_model, p.T_scene_model)) / diameter);
     found += best < 0.1;
   }
   return found;
@@ -342,12 +344,16 @@ TEST(GrfSwitching, LayerOfPartsOverTheFloorIsNotTheFloor) {
 
 // Medium bin, seed 28: 300 reference points over 15 parts' worth of surface left the visible hex nut
 // (visibility 0.40) without a reference point that matched, and it was missed. With
-// DetectSettings::reference_points_per_model_area the scene gets ~1000 and it is found.
+// DetectSettings::reference_points_per_model_area the scene gets ~1000 and it is found. (On the whole
+// scene: with SwitchingSettings::explained_gate the vector pairs see only what the GRF detections leave.)
 TEST(GrfSwitching, ManyPartsGetMoreReferencePoints) {
   auto nuts_found = [](const DetectSettings& vp, int* visible, std::size_t* reference_points) {
     sim::BinScene bin;
     SwitchingModels models;
-    const DetectResult r = detect_medium_bin(28, bin, models, vp);
+    SwitchingSettings s;
+    s.vector_pairs = vp;
+    s.explained_gate = 0.0;
+    const DetectResult r = detect_medium_bin(28, bin, models, s);
     *reference_points = r.reference_points;
     return visible_found(r, bin, "hex_nut", models.vector_pairs[0].cloud, models.vector_pairs[0].diameter, visible);
   };
@@ -379,6 +385,69 @@ TEST(GrfSwitching, VectorPairsTakeTheGrfDetectorsFloor) {
   }
   EXPECT_EQ(on_rim, 0) << "of " << nuts << " hex nuts";
   EXPECT_GE(nuts, 1);
+}
+
+// Medium bin with 30 parts, seed 4: 54 planar patches, and 25 clusters per model left a visible L-bracket
+// unhypothesised. GrfDetectSettings::hypotheses_per_patch gives the scene ~100.
+TEST(GrfSwitching, ManyFacesGetMoreGrfHypotheses) {
+  auto brackets_found = [](double hypotheses_per_patch, int* visible) {
+    sim::BinScene bin;
+    SwitchingModels models;
+    SwitchingSettings s;
+    s.grf.hypotheses_per_patch = hypotheses_per_patch;
+    const DetectResult r = detect_medium_bin(4, bin, models, s, 30);
+    return visible_found(r, bin, "l_bracket", models.grf[1].cloud, models.grf[1].diameter, visible);
+  };
+  int visible = 0;
+  const int found = brackets_found(GrfDetectSettings{}.hypotheses_per_patch, &visible);
+  EXPECT_GE(visible, 5);
+  EXPECT_GE(found, visible - 1);
+  EXPECT_LT(brackets_found(0.0, &visible), found);
+}
+
+// Medium bin with 30 parts, seed 20: the two visible hex nuts (visibility 0.34, 0.35) were outvoted by
+// triplets on flanges and L-brackets. With SwitchingSettings::explained_gate the vector pairs run on what the
+// verified GRF detections leave, and both are found.
+TEST(GrfSwitching, VectorPairsLookWhereGrfDetectionsLeaveTheSceneUnexplained) {
+  auto nuts_found = [](double explained_gate, int* visible) {
+    sim::BinScene bin;
+    SwitchingModels models;
+    SwitchingSettings s;
+    s.explained_gate = explained_gate;
+    const DetectResult r = detect_medium_bin(20, bin, models, s, 30);
+    return visible_found(r, bin, "hex_nut", models.vector_pairs[0].cloud, models.vector_pairs[0].diameter, visible);
+  };
+  int visible = 0;
+  EXPECT_EQ(nuts_found(SwitchingSettings{}.explained_gate, &visible), visible);
+  EXPECT_EQ(visible, 2);
+  EXPECT_EQ(nuts_found(0.0, &visible), 0);
+}
+
+// Points within the gate of a detected model's surface go, the rest stay: a box detected at a known pose
+// next to a sphere that no detection explains.
+TEST(GrfSwitching, ExplainedPointsAreThoseOnADetectedSurface) {
+  const PointCloud box_model = sim::sample_surface(sim::make_box({0.1, 0.06, 0.02}), 4000, 3);
+  Isometry3d T = Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(0.2, -0.1, 0.5);
+  PointCloud scene = transformed(sim::sample_surface(sim::make_box({0.1, 0.06, 0.02}), 3000, 7), T);
+  const std::size_t on_box = scene.size();
+  PointCloud ball = sim::sample_surface(sim::make_sphere(0.03), 1000, 5);
+  for (auto& p : ball.positions) p += Vector3f(0.2f, 0.1f, 0.5f);
+  scene.positions.insert(scene.positions.end(), ball.positions.begin(), ball.positions.end());
+  scene.normals.clear();  // positions only: the sphere's normals are not appended
+  scene.colors.clear();
+  scene.labels.clear();
+  Detection det;
+  det.model_index = 0;
+  det.T_scene_model = T;
+  const double diameter = bounding_box(box_model).diagonal();
+  const PointCloud left = internal::without_explained_points(scene, {det}, {&box_model}, {diameter}, 0.03);
+  EXPECT_EQ(left.size(), ball.size());
+  for (const auto& p : left.positions) EXPECT_LT((p - Vector3f(0.2f, 0.1f, 0.5f)).norm(), 0.031f);
+  EXPECT_EQ(internal::without_explained_points(scene, {}, {&box_model}, {diameter}, 0.03).size(), on_box + ball.size());
+  det.model_index = 1;
+  EXPECT_THROW(internal::without_explained_points(scene, {det}, {&box_model}, {diameter}, 0.03), InvalidArgument);
 }
 
 TEST(GrfBadInput, FlatPlateSphereFewPointsAndNoPlanes) {

@@ -69,7 +69,10 @@ struct GrfDetectSettings {
   int fallback_directions = 6;      ///< a patch or face without edge directions is tried at this many in-plane angles over pi
   double cluster_translation = 0.1; ///< pose clustering translation radius, fraction of the diameter
   double cluster_rotation = 0.35;   ///< [rad] pose clustering rotation radius
-  int max_hypotheses = 25;          ///< clusters refined (ICP + support) per model
+  int max_hypotheses = 25;          ///< clusters refined (ICP + support) per model, at least ...
+  /// ... this x the scene's planar patches, at most 4 x max_hypotheses. Each patch is a face of at most one
+  /// part; a bin of 30 parts (54 patches) left L-brackets unhypothesised with 25. 0 = always max_hypotheses.
+  double hypotheses_per_patch = 2.0;
   double duplicate_distance = 0.05; ///< [fraction of the diameter] a cluster whose model points all lie within this of the
                                     ///< model surface under a heavier cluster is a duplicate (a symmetric part's rotated copy)
   double inlier_distance = 2.0;     ///< support gate in scene voxels

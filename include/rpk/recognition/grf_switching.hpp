@@ -22,6 +22,10 @@ struct SwitchingSettings {
   DetectSettings vector_pairs;
   Vector3f sensor_position = Vector3f::Zero();  ///< [scene unit] copied into both detectors' settings
   int num_threads = 0;                          ///< idem (0 = all)
+  /// [fraction of the diameter] With joint verification, scene points this close to the surface of a GRF
+  /// detection that verification accepts on its own are left out of the vector-pair detector's scene: its
+  /// reference points, votes and support then go to what is still unexplained. 0 = the whole scene.
+  double explained_gate = 0.03;
 };
 
 /// Runs detect_grf for the GRF models and detect_vector_pairs for the others (an empty list is skipped)
