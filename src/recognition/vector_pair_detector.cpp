@@ -12,6 +12,7 @@
 #include "internal/scene_preparation.hpp"
 #include "internal/bin_structure.hpp"
 #include "internal/detection_selection.hpp"
+#include "internal/explained_points.hpp"
 #include "internal/hypothesis_refinement.hpp"
 #include "internal/pair_frame.hpp"
 #include "internal/pose_clustering.hpp"
@@ -75,10 +76,18 @@ struct CompactVote {
   float weight;
 };
 
-}  // namespace
+// What one matching pass leaves for the caller to select from: the scene it matched against (voxel grid, bin
+// structure removed, normals toward the sensor) and its refined candidates.
+struct MatchingPass {
+  PointCloud scene;
+  std::vector<Detection> candidates;
+};
 
-DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<VectorPairModel>& models,
-                                 const DetectSettings& s) {
+// One matching pass. With `pass`, the candidates and the scene go there unselected; else they are selected
+// (verification, NMS, pick list) into the result. Candidates need at least min_support_fraction x their
+// model's points supported (and s.min_support).
+DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPairModel>& models, const DetectSettings& s,
+                         MatchingPass* pass, double min_support_fraction) {
   Timer timer;
   if (models.empty()) throw InvalidArgument("detect: no models given");
   const PointCloud finite = remove_non_finite(scene_in);
@@ -279,6 +288,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
     // Cluster poses are coarse (often 0.2-0.3 D off): ICP starts with a gate of icp_start_distance x D
     // that shrinks each iteration down to the fixed gate of 3 scene voxels.
     internal::RefinementSettings model_refinement = refinement;
+    model_refinement.min_support = std::max(s.min_support, int(std::lround(min_support_fraction * double(m.cloud.size()))));
     model_refinement.icp.max_correspondence_distance = std::max(s.icp_start_distance * m.diameter, 3.0 * vs.voxel_size);
     model_refinement.icp.distance_shrink_factor = s.icp_distance_shrink;
     model_refinement.icp.min_correspondence_distance = 3.0 * vs.voxel_size;
@@ -287,9 +297,65 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
     result.refinement_seconds += stage.seconds();
   }
 
+  if (pass) {
+    pass->scene = std::move(scene);
+    pass->candidates = std::move(candidates);
+    result.seconds = timer.seconds();
+    return result;
+  }
   // Hypothesis verification (chapter 5) over all models' candidates, then NMS as a safety net, pick list.
   internal::select_detections(scene, std::move(candidates), internal::selection_models(models),
                               internal::selection_settings(s), result);
+  internal::set_result_message(result, "no scene triplet matched any model pair", "no hypothesis passed the alignment score");
+  result.seconds = timer.seconds();
+  return result;
+}
+
+}  // namespace
+
+DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<VectorPairModel>& models,
+                                 const DetectSettings& s) {
+  if (!s.verify_hypotheses || !(s.second_look_gate > 0.0)) return detect_once(scene_in, models, s, nullptr, 0.0);
+  Timer timer;
+  MatchingPass first;
+  DetectResult result = detect_once(scene_in, models, s, &first, 0.0);
+  if (first.scene.size() < 10) return result;  // too few points after downsampling: the message says so
+  const std::vector<internal::SelectionModel> selection = internal::selection_models(models);
+  const internal::SelectionSettings ss = internal::selection_settings(s);
+  std::size_t smallest = models.front().cloud.size();
+  for (const auto& m : models) smallest = std::min(smallest, m.cloud.size());
+  // A second look (DetectSettings::second_look_gate) where the scene holds many parts: the vector pairs
+  // again on the scene without what the verified first-pass detections explain.
+  if (!first.candidates.empty() && double(result.scene_points) > s.second_look_parts * double(std::max<std::size_t>(1, smallest))) {
+    DetectResult accepted;
+    internal::select_detections(first.scene, first.candidates, selection, ss, accepted);
+    std::vector<const PointCloud*> clouds;
+    std::vector<double> diameters;
+    for (const auto& m : models) {
+      clouds.push_back(&m.cloud);
+      diameters.push_back(m.diameter);
+    }
+    const PointCloud rest =
+        internal::without_explained_points(remove_non_finite(scene_in), accepted.detections, clouds, diameters, s.second_look_gate);
+    result.verification_seconds += accepted.verification_seconds;
+    if (rest.size() >= 10 && !accepted.detections.empty()) {
+      DetectSettings again = s;
+      if (!again.floor.allFinite()) again.floor = result.floor;
+      MatchingPass second;
+      const DetectResult r = detect_once(rest, models, again, &second, s.second_look_support);
+      for (auto& d : second.candidates) first.candidates.push_back(std::move(d));
+      result.reference_points += r.reference_points;
+      result.triplets += r.triplets;
+      result.matches += r.matches;
+      result.preparation_seconds += r.preparation_seconds;
+      result.matching_seconds += r.matching_seconds;
+      result.clustering_seconds += r.clustering_seconds;
+      result.refinement_seconds += r.refinement_seconds;
+    }
+  }
+  const double first_verification = result.verification_seconds;
+  internal::select_detections(first.scene, std::move(first.candidates), selection, ss, result);
+  result.verification_seconds += first_verification;
   internal::set_result_message(result, "no scene triplet matched any model pair", "no hypothesis passed the alignment score");
   result.seconds = timer.seconds();
   return result;

@@ -118,8 +118,9 @@ TEST(VectorPairDetection, SmallBinFindsAllVisibleInstancesWithoutFalsePositives)
 }
 
 // One medium bin (15 parts) of flanges and hex nuts, vector pairs alone, scored against its ground truth.
-BinEvaluationResult evaluate_medium_flange_nut_bin(std::uint64_t seed) {
+BinEvaluationResult evaluate_medium_flange_nut_bin(std::uint64_t seed, const DetectSettings& detect = {}) {
   BinEvaluationSettings s;
+  s.detect = detect;
   s.preset = "medium";
   s.scenes = 1;
   s.part_types = {"flange", "hex_nut"};
@@ -146,6 +147,20 @@ TEST(VectorPairDetection, VotingCellsGrowWithTheScene) {
   ASSERT_EQ(r.instances, 8) << r.per_scene.front();
   EXPECT_EQ(r.found, r.instances) << r.per_scene.front();
   EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+}
+
+// Medium bin, seed 1 (flanges and hex nuts), vector pairs alone: a flange lying flat between the others was
+// outvoted in the first pass (4 of 5 flanges). The second look (DetectSettings::second_look_gate), on the
+// scene without what the first pass's verified detections explain, finds it: every visible part, none wrong.
+TEST(VectorPairDetection, SecondLookFindsWhatTheFirstPassLeft) {
+  const auto r = evaluate_medium_flange_nut_bin(1);
+  EXPECT_EQ(r.found, r.instances) << r.per_scene.front();
+  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+  DetectSettings one_pass;
+  one_pass.second_look_gate = 0.0;
+  const auto once = evaluate_medium_flange_nut_bin(1, one_pass);
+  EXPECT_EQ(once.instances, r.instances);
+  EXPECT_LT(once.found, r.found) << once.per_scene.front();
 }
 
 // The evaluation takes any detector: one that reports every instance at its true pose scores 1 / 1,

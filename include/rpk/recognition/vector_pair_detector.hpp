@@ -64,6 +64,16 @@ struct DetectSettings {
   int max_planes = 8;               ///< RANSAC planes examined
   bool verify_hypotheses = true;    ///< choose the consistent, collision-free subset (hypothesis_verification.hpp)
   double verification_weight = 0.3; ///< w of the verification cost (collision vs scene consistency)
+  /// Second look, with verification on: in a scene of more than second_look_parts parts' worth of the smallest
+  /// model (scene points / model points on the scene's grid), the scene points within this x the diameter of
+  /// a verified first-pass detection's surface are left out and the vector pairs run again on the rest. Its
+  /// candidates need second_look_support x their model's points supported (0.1 let hex nuts on the uncovered
+  /// rims of flanges through); verification then chooses among both passes' candidates. In a bin of 15 parts,
+  /// flanges lying flat between others were outvoted in the first pass. Scenes of up to 4 parts' worth (small
+  /// bins, the bunny scans, the milk carton) keep one pass. 0 = one pass.
+  double second_look_gate = 0.05;
+  double second_look_parts = 4.0;
+  double second_look_support = 0.15;
   std::uint64_t seed = 1;           ///< RANSAC and annealing seed
   /// Bin floor known from another detector's grid as (n, d), n toward the sensor: its points are the floor
   /// (strategy switching passes the GRF detector's). NaN = find it. On the hex nut's 1 mm grid a bin of 30
