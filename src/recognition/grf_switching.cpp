@@ -135,13 +135,9 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
     ss.floor = parts.front().floor;
     internal::select_detections(cloud, parts.front().detections, selection, ss, grf_only);
     parts.front().verification_seconds += grf_only.verification_seconds;
-    std::vector<const PointCloud*> clouds;
-    std::vector<double> diameters;
-    for (const auto& m : models.grf) {
-      clouds.push_back(&m.cloud);
-      diameters.push_back(m.diameter);
-    }
-    unexplained = internal::without_explained_points(remove_non_finite(scene), grf_only.detections, clouds, diameters, s.explained_gate);
+    internal::ExplainingModels grf_models;
+    grf_models.add(models.grf);
+    unexplained = internal::without_explained_points(remove_non_finite(scene), grf_only.detections, grf_models, s.explained_gate);
     if (unexplained.size() >= 10) vp_scene = &unexplained;
   }
   parts.push_back(detect_vector_pairs(*vp_scene, models.vector_pairs, v));
@@ -165,7 +161,46 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   DetectResult out = merged;
   out.detections.clear();
   out.pick_order.clear();
-  internal::select_detections(cloud, merged.detections, selection, ss, out);
+  const DetectSettings& look = s.vector_pairs;
+  if (!(look.second_look_gate > 0.0)) {
+    internal::select_detections(cloud, std::move(merged.detections), selection, ss, out);
+  } else {
+    // Second look (DetectSettings::second_look_gate): both detectors again on the scene without what the
+    // jointly verified detections explain; their candidates need second_look_support x their model's points
+    // supported, and one more joint verification chooses among all.
+    std::vector<Detection> all = merged.detections;
+    internal::select_detections(cloud, std::move(merged.detections), selection, ss, out);
+    internal::ExplainingModels all_models;
+    all_models.add(models.grf);
+    all_models.add(models.vector_pairs);
+    const PointCloud rest = out.detections.empty() ? PointCloud{}
+                                                   : internal::without_explained_points(remove_non_finite(scene), out.detections,
+                                                                                        all_models, look.second_look_gate);
+    if (rest.size() >= 10) {
+      auto add_supported = [&](const DetectResult& r, int offset) {
+        for (Detection d : r.detections) {
+          d.model_index += offset;
+          if (double(d.support) >= look.second_look_support * double(all_models.clouds[std::size_t(d.model_index)]->size())) all.push_back(std::move(d));
+        }
+        out.reference_points += r.reference_points;
+        out.triplets += r.triplets;
+        out.matches += r.matches;
+      };
+      GrfDetectSettings g = s.grf;
+      g.sensor_position = s.sensor_position;
+      g.parallel.num_threads = s.num_threads;
+      g.verify_hypotheses = false;
+      g.nms_distance = 0.0;
+      add_supported(detect_grf(rest, models.grf, g), 0);
+      v.floor = floor;
+      add_supported(detect_vector_pairs(rest, models.vector_pairs, v), int(models.grf.size()));
+      out.detections.clear();
+      out.pick_order.clear();
+      const double first_verification = out.verification_seconds;
+      internal::select_detections(cloud, std::move(all), selection, ss, out);
+      out.verification_seconds += first_verification;
+    }
+  }
   out.message = out.detections.empty() ? "no detections: no candidate passed the joint hypothesis verification"
                                        : std::to_string(out.detections.size()) + " detection(s)";
   out.seconds = timer.seconds();

@@ -329,14 +329,9 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   if (!first.candidates.empty() && double(result.scene_points) > s.second_look_parts * double(std::max<std::size_t>(1, smallest))) {
     DetectResult accepted;
     internal::select_detections(first.scene, first.candidates, selection, ss, accepted);
-    std::vector<const PointCloud*> clouds;
-    std::vector<double> diameters;
-    for (const auto& m : models) {
-      clouds.push_back(&m.cloud);
-      diameters.push_back(m.diameter);
-    }
-    const PointCloud rest =
-        internal::without_explained_points(remove_non_finite(scene_in), accepted.detections, clouds, diameters, s.second_look_gate);
+    internal::ExplainingModels explaining;
+    explaining.add(models);
+    const PointCloud rest = internal::without_explained_points(remove_non_finite(scene_in), accepted.detections, explaining, s.second_look_gate);
     result.verification_seconds += accepted.verification_seconds;
     if (rest.size() >= 10 && !accepted.detections.empty()) {
       DetectSettings again = s;

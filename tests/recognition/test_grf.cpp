@@ -345,13 +345,14 @@ TEST(GrfSwitching, LayerOfPartsOverTheFloorIsNotTheFloor) {
 // Medium bin, seed 28: 300 reference points over 15 parts' worth of surface left the visible hex nut
 // (visibility 0.40) without a reference point that matched, and it was missed. With
 // DetectSettings::reference_points_per_model_area the scene gets ~1000 and it is found. (On the whole
-// scene: with SwitchingSettings::explained_gate the vector pairs see only what the GRF detections leave.)
+// scene in one look: with SwitchingSettings::explained_gate or the second look, 300 find it too.)
 TEST(GrfSwitching, ManyPartsGetMoreReferencePoints) {
   auto nuts_found = [](const DetectSettings& vp, int* visible, std::size_t* reference_points) {
     sim::BinScene bin;
     SwitchingModels models;
     SwitchingSettings s;
     s.vector_pairs = vp;
+    s.vector_pairs.second_look_gate = 0.0;
     s.explained_gate = 0.0;
     const DetectResult r = detect_medium_bin(28, bin, models, s);
     *reference_points = r.reference_points;
@@ -395,6 +396,7 @@ TEST(GrfSwitching, ManyFacesGetMoreGrfHypotheses) {
     SwitchingModels models;
     SwitchingSettings s;
     s.grf.hypotheses_per_patch = hypotheses_per_patch;
+    s.vector_pairs.second_look_gate = 0.0;  // the first look alone
     const DetectResult r = detect_medium_bin(4, bin, models, s, 30);
     return visible_found(r, bin, "l_bracket", models.grf[1].cloud, models.grf[1].diameter, visible);
   };
@@ -414,6 +416,7 @@ TEST(GrfSwitching, VectorPairsLookWhereGrfDetectionsLeaveTheSceneUnexplained) {
     SwitchingModels models;
     SwitchingSettings s;
     s.explained_gate = explained_gate;
+    s.vector_pairs.second_look_gate = 0.0;  // the first look alone
     const DetectResult r = detect_medium_bin(20, bin, models, s, 30);
     return visible_found(r, bin, "hex_nut", models.vector_pairs[0].cloud, models.vector_pairs[0].diameter, visible);
   };
@@ -421,6 +424,28 @@ TEST(GrfSwitching, VectorPairsLookWhereGrfDetectionsLeaveTheSceneUnexplained) {
   EXPECT_EQ(nuts_found(SwitchingSettings{}.explained_gate, &visible), visible);
   EXPECT_EQ(visible, 2);
   EXPECT_EQ(nuts_found(0.0, &visible), 0);
+}
+
+// Medium bin with 30 parts, seed 8: after the joint verification one visible hex nut of four was still
+// missing and two wrong nuts were accepted. The second look (DetectSettings::second_look_gate) runs both
+// detectors on what the chosen detections leave: all four found, no wrong nut.
+TEST(GrfSwitching, SecondLookAfterTheJointVerification) {
+  auto nuts = [](double second_look_gate, int* visible, int* wrong) {
+    sim::BinScene bin;
+    SwitchingModels models;
+    SwitchingSettings s;
+    s.vector_pairs.second_look_gate = second_look_gate;
+    const DetectResult r = detect_medium_bin(8, bin, models, s, 30);
+    *wrong = 0;
+    for (const auto& det : r.detections)
+      if (det.model == "hex_nut") *wrong += best_error(det, models.vector_pairs[0].cloud, models.vector_pairs[0].diameter, bin) >= 0.1;
+    return visible_found(r, bin, "hex_nut", models.vector_pairs[0].cloud, models.vector_pairs[0].diameter, visible);
+  };
+  int visible = 0, wrong = 0;
+  EXPECT_EQ(nuts(DetectSettings{}.second_look_gate, &visible, &wrong), visible);
+  EXPECT_EQ(visible, 4);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_LT(nuts(0.0, &visible, &wrong), visible);
 }
 
 // Points within the gate of a detected model's surface go, the rest stay: a box detected at a known pose
@@ -442,12 +467,13 @@ TEST(GrfSwitching, ExplainedPointsAreThoseOnADetectedSurface) {
   det.model_index = 0;
   det.T_scene_model = T;
   const double diameter = bounding_box(box_model).diagonal();
-  const PointCloud left = internal::without_explained_points(scene, {det}, {&box_model}, {diameter}, 0.03);
+  const internal::ExplainingModels box{{&box_model}, {diameter}};
+  const PointCloud left = internal::without_explained_points(scene, {det}, box, 0.03);
   EXPECT_EQ(left.size(), ball.size());
   for (const auto& p : left.positions) EXPECT_LT((p - Vector3f(0.2f, 0.1f, 0.5f)).norm(), 0.031f);
-  EXPECT_EQ(internal::without_explained_points(scene, {}, {&box_model}, {diameter}, 0.03).size(), on_box + ball.size());
+  EXPECT_EQ(internal::without_explained_points(scene, {}, box, 0.03).size(), on_box + ball.size());
   det.model_index = 1;
-  EXPECT_THROW(internal::without_explained_points(scene, {det}, {&box_model}, {diameter}, 0.03), InvalidArgument);
+  EXPECT_THROW(internal::without_explained_points(scene, {det}, box, 0.03), InvalidArgument);
 }
 
 TEST(GrfBadInput, FlatPlateSphereFewPointsAndNoPlanes) {

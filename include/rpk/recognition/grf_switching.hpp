@@ -32,7 +32,9 @@ struct SwitchingSettings {
 /// and merges: detections by score (highest first), pick order by visibility then distance to the sensor,
 /// counters and times summed. With both lists and verification on, the detectors skip their own
 /// verification and NMS: one joint verification (with the bin floor test) chooses among all candidates,
-/// then NMS. Throws InvalidArgument when both lists are empty, else as the detectors do.
+/// then NMS. The vector pairs' second look (DetectSettings::second_look_gate, in every scene here) then runs
+/// both detectors on what the joint selection leaves unexplained and verifies all candidates once more.
+/// Throws InvalidArgument when both lists are empty, else as the detectors do.
 DetectResult detect_with_strategy_switching(const PointCloud& scene, const SwitchingModels& models,
                                             const SwitchingSettings& settings = {});
 

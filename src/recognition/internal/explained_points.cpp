@@ -6,8 +6,9 @@
 namespace rpk::recognition::internal {
 
 PointCloud without_explained_points(const PointCloud& scene, const std::vector<Detection>& detections,
-                                    const std::vector<const PointCloud*>& model_clouds, const std::vector<double>& diameters,
-                                    double gate_fraction) {
+                                    const ExplainingModels& models, double gate_fraction) {
+  const auto& model_clouds = models.clouds;
+  const auto& diameters = models.diameters;
   std::vector<char> explained(scene.size(), 0);
   for (const auto& d : detections) {
     const std::size_t mi = std::size_t(d.model_index);

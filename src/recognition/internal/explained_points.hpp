@@ -8,11 +8,23 @@
 
 namespace rpk::recognition::internal {
 
+/// The models detections refer to, indexed by Detection::model_index: clouds and diameters.
+struct ExplainingModels {
+  std::vector<const PointCloud*> clouds;
+  std::vector<double> diameters;
+  /// Appends models with `cloud` and `diameter` (VectorPairModel, GrfModel); they must outlive this.
+  template <class Model>
+  void add(const std::vector<Model>& models) {
+    for (const auto& m : models) {
+      clouds.push_back(&m.cloud);
+      diameters.push_back(m.diameter);
+    }
+  }
+};
+
 /// `scene` without its points within `gate_fraction` x the model diameter of the surface (the model
-/// cloud at the detection's pose) of any detection; `model_clouds` and `diameters` are indexed by
-/// Detection::model_index.
+/// cloud at the detection's pose) of any detection.
 PointCloud without_explained_points(const PointCloud& scene, const std::vector<Detection>& detections,
-                                    const std::vector<const PointCloud*>& model_clouds, const std::vector<double>& diameters,
-                                    double gate_fraction);
+                                    const ExplainingModels& models, double gate_fraction);
 
 }  // namespace rpk::recognition::internal
