@@ -178,10 +178,7 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
                                                                                         all_models, look.second_look_gate);
     if (rest.size() >= 10) {
       auto add_supported = [&](const DetectResult& r, int offset) {
-        for (Detection d : r.detections) {
-          d.model_index += offset;
-          if (double(d.support) >= look.second_look_support * double(all_models.clouds[std::size_t(d.model_index)]->size())) all.push_back(std::move(d));
-        }
+        internal::append_well_supported(r.detections, offset, all_models, look.second_look_support, all);
         out.reference_points += r.reference_points;
         out.triplets += r.triplets;
         out.matches += r.matches;

@@ -84,10 +84,9 @@ struct MatchingPass {
 };
 
 // One matching pass. With `pass`, the candidates and the scene go there unselected; else they are selected
-// (verification, NMS, pick list) into the result. Candidates need at least min_support_fraction x their
-// model's points supported (and s.min_support).
+// (verification, NMS, pick list) into the result.
 DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPairModel>& models, const DetectSettings& s,
-                         MatchingPass* pass, double min_support_fraction) {
+                         MatchingPass* pass) {
   Timer timer;
   if (models.empty()) throw InvalidArgument("detect: no models given");
   const PointCloud finite = remove_non_finite(scene_in);
@@ -288,7 +287,6 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
     // Cluster poses are coarse (often 0.2-0.3 D off): ICP starts with a gate of icp_start_distance x D
     // that shrinks each iteration down to the fixed gate of 3 scene voxels.
     internal::RefinementSettings model_refinement = refinement;
-    model_refinement.min_support = std::max(s.min_support, int(std::lround(min_support_fraction * double(m.cloud.size()))));
     model_refinement.icp.max_correspondence_distance = std::max(s.icp_start_distance * m.diameter, 3.0 * vs.voxel_size);
     model_refinement.icp.distance_shrink_factor = s.icp_distance_shrink;
     model_refinement.icp.min_correspondence_distance = 3.0 * vs.voxel_size;
@@ -315,10 +313,10 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
 
 DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<VectorPairModel>& models,
                                  const DetectSettings& s) {
-  if (!s.verify_hypotheses || !(s.second_look_gate > 0.0)) return detect_once(scene_in, models, s, nullptr, 0.0);
+  if (!s.verify_hypotheses || !(s.second_look_gate > 0.0)) return detect_once(scene_in, models, s, nullptr);
   Timer timer;
   MatchingPass first;
-  DetectResult result = detect_once(scene_in, models, s, &first, 0.0);
+  DetectResult result = detect_once(scene_in, models, s, &first);
   if (first.scene.size() < 10) return result;  // too few points after downsampling: the message says so
   const std::vector<internal::SelectionModel> selection = internal::selection_models(models);
   const internal::SelectionSettings ss = internal::selection_settings(s);
@@ -337,8 +335,8 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
       DetectSettings again = s;
       if (!again.floor.allFinite()) again.floor = result.floor;
       MatchingPass second;
-      const DetectResult r = detect_once(rest, models, again, &second, s.second_look_support);
-      for (auto& d : second.candidates) first.candidates.push_back(std::move(d));
+      const DetectResult r = detect_once(rest, models, again, &second);
+      internal::append_well_supported(second.candidates, 0, explaining, s.second_look_support, first.candidates);
       result.reference_points += r.reference_points;
       result.triplets += r.triplets;
       result.matches += r.matches;

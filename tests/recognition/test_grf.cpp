@@ -476,6 +476,25 @@ TEST(GrfSwitching, ExplainedPointsAreThoseOnADetectedSurface) {
   EXPECT_THROW(internal::without_explained_points(scene, {det}, box, 0.03), InvalidArgument);
 }
 
+// A second look keeps a candidate only with support_fraction x its model's points supported; the model
+// index is shifted into the joint list.
+TEST(GrfSwitching, SecondLookKeepsOnlyWellSupportedCandidates) {
+  const PointCloud small(std::vector<Vector3f>(1000, Vector3f::Zero())), large(std::vector<Vector3f>(4000, Vector3f::Zero()));
+  const internal::ExplainingModels models{{&small, &large}, {0.05, 0.1}};
+  Detection d;
+  d.model_index = 0;
+  d.support = 300;
+  std::vector<Detection> kept;
+  internal::append_well_supported({d}, 1, models, 0.05, kept);  // 300 >= 0.05 x 4000
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].model_index, 1);
+  internal::append_well_supported({d}, 1, models, 0.1, kept);  // 300 < 0.1 x 4000
+  internal::append_well_supported({d}, 0, models, 0.3, kept);  // 300 >= 0.3 x 1000
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[1].model_index, 0);
+  EXPECT_THROW(internal::append_well_supported({d}, 2, models, 0.1, kept), InvalidArgument);
+}
+
 TEST(GrfBadInput, FlatPlateSphereFewPointsAndNoPlanes) {
   // A zero-thickness plate (two triangles): no 6-DoF pose.
   TriangleMesh plate;

@@ -40,4 +40,15 @@ PointCloud without_explained_points(const PointCloud& scene, const std::vector<D
   return select(scene, keep);
 }
 
+void append_well_supported(const std::vector<Detection>& from, int index_offset, const ExplainingModels& models,
+                           double support_fraction, std::vector<Detection>& to) {
+  for (Detection d : from) {
+    d.model_index += index_offset;
+    const std::size_t mi = std::size_t(d.model_index);
+    if (d.model_index < 0 || mi >= models.clouds.size() || !models.clouds[mi])
+      throw InvalidArgument("append_well_supported: detection model_index " + std::to_string(d.model_index) + " out of range");
+    if (double(d.support) >= support_fraction * double(models.clouds[mi]->size())) to.push_back(std::move(d));
+  }
+}
+
 }  // namespace rpk::recognition::internal

@@ -1,7 +1,8 @@
 #pragma once
 // Scene points explained by accepted detections: those within a gate of a detected model's surface. Under
-// strategy switching the vector-pair detector runs on what the GRF detections leave, so its reference
-// points, votes and support are not spent on parts already found (internal use).
+// strategy switching the vector-pair detector runs on what the GRF detections leave, and a second look runs
+// on what the first one's verified detections leave, so reference points, votes and support are not spent
+// on parts already found (internal use).
 #include <vector>
 #include "rpk/core/point_cloud.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
@@ -26,5 +27,10 @@ struct ExplainingModels {
 /// cloud at the detection's pose) of any detection.
 PointCloud without_explained_points(const PointCloud& scene, const std::vector<Detection>& detections,
                                     const ExplainingModels& models, double gate_fraction);
+
+/// Appends to `to` the detections of `from`, model_index shifted by index_offset, that have at least
+/// support_fraction x their model's points supported (a second look's candidates).
+void append_well_supported(const std::vector<Detection>& from, int index_offset, const ExplainingModels& models,
+                           double support_fraction, std::vector<Detection>& to);
 
 }  // namespace rpk::recognition::internal
