@@ -92,17 +92,17 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   const bool joint = !models.grf.empty() && !models.vector_pairs.empty() && s.grf.verify_hypotheses;
   std::vector<DetectResult> parts;
   std::vector<int> offsets;
+  GrfDetectSettings g = s.grf;
+  g.sensor_position = s.sensor_position;
+  g.parallel.num_threads = s.num_threads;
+  // Joint verification also does the non-maximum suppression: a detector's own NMS ranks by score x
+  // support, which prefers a bracket turned end for end (its base face alone, fewer facing points) over
+  // the true pose 0.34 D away, and drops the true pose before verification can compare the two.
+  if (joint) {
+    g.verify_hypotheses = false;
+    g.nms_distance = 0.0;
+  }
   if (!models.grf.empty()) {
-    GrfDetectSettings g = s.grf;
-    g.sensor_position = s.sensor_position;
-    g.parallel.num_threads = s.num_threads;
-    // Joint verification also does the non-maximum suppression: a detector's own NMS ranks by score x
-    // support, which prefers a bracket turned end for end (its base face alone, fewer facing points) over
-    // the true pose 0.34 D away, and drops the true pose before verification can compare the two.
-    if (joint) {
-      g.verify_hypotheses = false;
-      g.nms_distance = 0.0;
-    }
     parts.push_back(detect_grf(scene, models.grf, g));
     offsets.push_back(0);
   }
@@ -183,11 +183,6 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
         out.triplets += r.triplets;
         out.matches += r.matches;
       };
-      GrfDetectSettings g = s.grf;
-      g.sensor_position = s.sensor_position;
-      g.parallel.num_threads = s.num_threads;
-      g.verify_hypotheses = false;
-      g.nms_distance = 0.0;
       add_supported(detect_grf(rest, models.grf, g), 0);
       v.floor = floor;
       add_supported(detect_vector_pairs(rest, models.vector_pairs, v), int(models.grf.size()));
