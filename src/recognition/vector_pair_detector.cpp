@@ -287,6 +287,7 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
     // Cluster poses are coarse (often 0.2-0.3 D off): ICP starts with a gate of icp_start_distance x D
     // that shrinks each iteration down to the fixed gate of 3 scene voxels.
     internal::RefinementSettings model_refinement = refinement;
+    model_refinement.min_support = std::max(s.min_support, int(std::lround(s.min_support_fraction * double(m.cloud.size()))));
     model_refinement.icp.max_correspondence_distance = std::max(s.icp_start_distance * m.diameter, 3.0 * vs.voxel_size);
     model_refinement.icp.distance_shrink_factor = s.icp_distance_shrink;
     model_refinement.icp.min_correspondence_distance = 3.0 * vs.voxel_size;

@@ -163,6 +163,19 @@ TEST(VectorPairDetection, SecondLookFindsWhatTheFirstPassLeft) {
   EXPECT_LT(once.found, r.found) << once.per_scene.front();
 }
 
+// Medium bin, seed 83 (flanges and hex nuts), vector pairs alone: a hex nut was accepted on the few visible
+// pixels of a flange that is almost hidden (visibility 0.12, not detectable itself), with 12 % of its points
+// supported. DetectSettings::min_support_fraction (15 %) rejects it: every visible part found, none wrong.
+TEST(VectorPairDetection, PartsOnAlmostHiddenNeighboursNeedTheirShareOfSupport) {
+  const auto r = evaluate_medium_flange_nut_bin(83);
+  EXPECT_EQ(r.found, r.instances) << r.per_scene.front();
+  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+  DetectSettings any_support;
+  any_support.min_support_fraction = 0.0;
+  const auto loose = evaluate_medium_flange_nut_bin(83, any_support);
+  EXPECT_GT(loose.detections, loose.correct_detections) << loose.per_scene.front();
+}
+
 // The evaluation takes any detector: one that reports every instance at its true pose scores 1 / 1,
 // one that reports nothing scores recall 0.
 TEST(BinEvaluation, PluggableDetectorIsScoredAgainstGroundTruth) {

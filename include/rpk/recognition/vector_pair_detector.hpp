@@ -52,7 +52,11 @@ struct DetectSettings {
   int icp_coarse_points = 150;      ///< ICP first on this many facing model points, then 3 iterations on up to 400 (0 = all at once)
   bool icp_point_to_plane = true;   ///< else point-to-point (does not slide along flat, L-shaped faces)
   double min_score = 0.35;          ///< supported / facing model points to accept
-  int min_support = 25;             ///< supported model points to accept
+  int min_support = 25;             ///< supported model points to accept, and at least ...
+  /// ... this x the model's points. Hex nuts on the few visible pixels of flanges that are almost hidden
+  /// (visibility 0.09-0.12, never detected themselves) had 10-12 % of their points supported, true ones with
+  /// visibility above 0.25 at least ~20 %. 0 = min_support alone.
+  double min_support_fraction = 0.15;
   /// Cluster poses with fewer than this x min_support points supported (at twice the gate) are dropped
   /// before ICP; 0 = refine every cluster (coarse cluster poses, 0.2-0.3 D off, often converge under ICP).
   double initial_support_fraction = 0.0;
