@@ -98,6 +98,12 @@ TEST(VectorPairDetection, MismatchedUnitsAreReported) {
   EXPECT_THROW(detect_vector_pairs(scene, {}, detect_settings()), InvalidArgument);
 }
 
+// Every visible instance found and every detection correct (the scene's record on failure).
+void expect_every_part_found_and_none_wrong(const BinEvaluationResult& r) {
+  EXPECT_EQ(r.found, r.instances) << r.per_scene.front();
+  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+}
+
 // A small simulated bin with ground truth (seed 1: three visible flanges and a mostly hidden hex nut):
 // every instance with visibility > 50 % of what one view can show is found and no detection is wrong.
 TEST(VectorPairDetection, SmallBinFindsAllVisibleInstancesWithoutFalsePositives) {
@@ -108,8 +114,7 @@ TEST(VectorPairDetection, SmallBinFindsAllVisibleInstancesWithoutFalsePositives)
   s.train = fast_train();
   const auto r = evaluate_on_bins(s);
   ASSERT_EQ(r.instances, 3) << r.per_scene.front();
-  EXPECT_EQ(r.found, r.instances) << r.per_scene.front();
-  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+  expect_every_part_found_and_none_wrong(r);
   EXPECT_EQ(r.instance_records.size(), 5u);
   for (const auto& ir : r.instance_records)
     if (ir.found) {
@@ -145,8 +150,7 @@ TEST(VectorPairDetection, FloorCoveredByPartsIsFoundFromItsPieces) {
 TEST(VectorPairDetection, VotingCellsGrowWithTheScene) {
   const auto r = evaluate_medium_flange_nut_bin(16);
   ASSERT_EQ(r.instances, 8) << r.per_scene.front();
-  EXPECT_EQ(r.found, r.instances) << r.per_scene.front();
-  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+  expect_every_part_found_and_none_wrong(r);
 }
 
 // Medium bin, seed 1 (flanges and hex nuts), vector pairs alone: a flange lying flat between the others was
@@ -154,8 +158,7 @@ TEST(VectorPairDetection, VotingCellsGrowWithTheScene) {
 // scene without what the first pass's verified detections explain, finds it: every visible part, none wrong.
 TEST(VectorPairDetection, SecondLookFindsWhatTheFirstPassLeft) {
   const auto r = evaluate_medium_flange_nut_bin(1);
-  EXPECT_EQ(r.found, r.instances) << r.per_scene.front();
-  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+  expect_every_part_found_and_none_wrong(r);
   DetectSettings one_pass;
   one_pass.second_look_gate = 0.0;
   const auto once = evaluate_medium_flange_nut_bin(1, one_pass);
@@ -168,8 +171,7 @@ TEST(VectorPairDetection, SecondLookFindsWhatTheFirstPassLeft) {
 // supported. DetectSettings::min_support_fraction (15 %) rejects it: every visible part found, none wrong.
 TEST(VectorPairDetection, PartsOnAlmostHiddenNeighboursNeedTheirShareOfSupport) {
   const auto r = evaluate_medium_flange_nut_bin(83);
-  EXPECT_EQ(r.found, r.instances) << r.per_scene.front();
-  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+  expect_every_part_found_and_none_wrong(r);
   DetectSettings any_support;
   any_support.min_support_fraction = 0.0;
   const auto loose = evaluate_medium_flange_nut_bin(83, any_support);
