@@ -28,11 +28,9 @@ DetectResult merge_detect_results(const std::vector<DetectResult>& parts, const 
       out.detections.push_back(std::move(d));
     }
     out.scene_points = std::max(out.scene_points, r.scene_points);
-    out.reference_points += r.reference_points;
     out.plane_points_removed = std::max(out.plane_points_removed, r.plane_points_removed);
     if (!out.floor.allFinite()) out.floor = r.floor;
-    out.triplets += r.triplets;
-    out.matches += r.matches;
+    internal::add_search_counters(out, r);
     out.candidates_verified += r.candidates_verified;
     out.verification_seconds += r.verification_seconds;
     out.seconds += r.seconds;
@@ -179,9 +177,7 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
     if (rest.size() >= 10) {
       auto add_supported = [&](const DetectResult& r, int offset) {
         internal::append_well_supported(r.detections, offset, all_models, look.second_look_support, all);
-        out.reference_points += r.reference_points;
-        out.triplets += r.triplets;
-        out.matches += r.matches;
+        internal::add_search_counters(out, r);
       };
       add_supported(detect_grf(rest, models.grf, g), 0);
       v.floor = floor;

@@ -321,11 +321,11 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   if (first.scene.size() < 10) return result;  // too few points after downsampling: the message says so
   const std::vector<internal::SelectionModel> selection = internal::selection_models(models);
   const internal::SelectionSettings ss = internal::selection_settings(s);
-  std::size_t smallest = models.front().cloud.size();
-  for (const auto& m : models) smallest = std::min(smallest, m.cloud.size());
+  double most_parts_worth = 0.0;
+  for (const auto& m : models) most_parts_worth = std::max(most_parts_worth, parts_worth(first.scene, m.cloud));
   // A second look (DetectSettings::second_look_gate) where the scene holds many parts: the vector pairs
   // again on the scene without what the verified first-pass detections explain.
-  if (!first.candidates.empty() && double(result.scene_points) > s.second_look_parts * double(std::max<std::size_t>(1, smallest))) {
+  if (!first.candidates.empty() && most_parts_worth > s.second_look_parts) {
     DetectResult accepted;
     internal::select_detections(first.scene, first.candidates, selection, ss, accepted);
     internal::ExplainingModels explaining;
@@ -338,13 +338,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
       MatchingPass second;
       const DetectResult r = detect_once(rest, models, again, &second);
       internal::append_well_supported(second.candidates, 0, explaining, s.second_look_support, first.candidates);
-      result.reference_points += r.reference_points;
-      result.triplets += r.triplets;
-      result.matches += r.matches;
-      result.preparation_seconds += r.preparation_seconds;
-      result.matching_seconds += r.matching_seconds;
-      result.clustering_seconds += r.clustering_seconds;
-      result.refinement_seconds += r.refinement_seconds;
+      internal::add_search_counters(result, r);
     }
   }
   const double first_verification = result.verification_seconds;

@@ -77,4 +77,14 @@ void set_result_message(DetectResult& result, const char* no_match, const char* 
   else result.message = std::to_string(result.detections.size()) + " detections";
 }
 
+void add_search_counters(DetectResult& into, const DetectResult& from) {
+  into.reference_points += from.reference_points;
+  into.triplets += from.triplets;
+  into.matches += from.matches;
+  into.preparation_seconds += from.preparation_seconds;
+  into.matching_seconds += from.matching_seconds;
+  into.clustering_seconds += from.clustering_seconds;
+  into.refinement_seconds += from.refinement_seconds;
+}
+
 }  // namespace rpk::recognition::internal

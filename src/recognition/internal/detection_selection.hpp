@@ -37,6 +37,10 @@ void select_detections(const PointCloud& scene, std::vector<Detection> candidate
 /// scene feature matched any model, `no_support` when no hypothesis passed the score).
 void set_result_message(DetectResult& result, const char* no_match, const char* no_support);
 
+/// Adds the search counters of `from` (reference points, triplets, matches and the stage times before
+/// verification) to `into`: one scene searched in several runs (strategies, second looks).
+void add_search_counters(DetectResult& into, const DetectResult& from);
+
 /// SelectionModel of each model (VectorPairModel, PpfModel: cloud, centroid, diameter); `models` must outlive the result.
 template <class Model>
 std::vector<SelectionModel> selection_models(const std::vector<Model>& models) {
