@@ -4,6 +4,8 @@
 // records for recognition rate against occlusion. The detector is a callback (vector pairs by default).
 #include <map>
 #include <memory>
+#include <numeric>
+#include <algorithm>
 #include <set>
 #include <sstream>
 #include "rpk/core/error.hpp"
@@ -80,32 +82,46 @@ BinEvaluationResult evaluate_on_bins(const BinEvaluationSettings& s) {
       ir.visibility = part.visibility;
       out.instance_records.push_back(ir);
     }
+    // Each instance is claimed by at most one detection, the best-scored first (as in the PPF and
+    // BOP evaluations): a second detection of a part already claimed is a false positive.
+    std::vector<std::size_t> by_score(r.detections.size());
+    std::iota(by_score.begin(), by_score.end(), std::size_t(0));
+    std::stable_sort(by_score.begin(), by_score.end(),
+                     [&](std::size_t a, std::size_t b) { return r.detections[a].score > r.detections[b].score; });
+    std::vector<DetectionRecord> records(r.detections.size());
+    std::vector<char> claimed(scene.parts.size(), 0);
     int correct = 0;
-    for (const auto& d : r.detections) {
-      DetectionRecord dr;
+    for (std::size_t k : by_score) {
+      const Detection& d = r.detections[k];
+      DetectionRecord& dr = records[k];
       dr.seed = bs.seed;
       dr.type = d.model;
       dr.score = d.score;
       const auto em = eval_models.find(d.model);
-      if (em != eval_models.end()) {
-        for (std::size_t i = 0; i < scene.parts.size(); ++i) {
-          const auto& part = scene.parts[i];
-          if (part.type != d.model) continue;
-          const double err = (is_symmetric_part(part.type) ? adds_error(em->second.points, d.T_scene_model, part.T_scene_model)
-                                                           : add_error(em->second.points, d.T_scene_model, part.T_scene_model)) /
-                             em->second.diameter;
-          auto& ir = out.instance_records[first_instance + i];
-          ir.error = std::min(ir.error, err);
-          dr.error = std::min(dr.error, err);
-          if (err < s.add_threshold) {
-            ir.found = true;
-            dr.correct = true;
-          }
+      if (em == eval_models.end()) continue;
+      std::size_t claim = scene.parts.size();
+      double claim_error = s.add_threshold;
+      for (std::size_t i = 0; i < scene.parts.size(); ++i) {
+        const auto& part = scene.parts[i];
+        if (part.type != d.model) continue;
+        const double err = (is_symmetric_part(part.type) ? adds_error(em->second.points, d.T_scene_model, part.T_scene_model)
+                                                         : add_error(em->second.points, d.T_scene_model, part.T_scene_model)) /
+                           em->second.diameter;
+        auto& ir = out.instance_records[first_instance + i];
+        ir.error = std::min(ir.error, err);
+        dr.error = std::min(dr.error, err);
+        if (err < claim_error && !claimed[i]) {
+          claim = i;
+          claim_error = err;
         }
       }
-      correct += dr.correct;
-      out.detection_records.push_back(dr);
+      if (claim == scene.parts.size()) continue;
+      claimed[claim] = 1;
+      out.instance_records[first_instance + claim].found = true;
+      dr.correct = true;
+      ++correct;
     }
+    for (auto& dr : records) out.detection_records.push_back(std::move(dr));
     int inst = 0, hit = 0;
     for (std::size_t i = first_instance; i < out.instance_records.size(); ++i)
       if (out.instance_records[i].visibility > s.min_visibility) {

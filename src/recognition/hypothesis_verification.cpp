@@ -5,6 +5,8 @@
 // where k_px is how many chosen hypotheses explain scene pixel px and s(0) = 0, s(k) = 2 - k (a pixel
 // explained once counts +1, each further explanation -1), v_i the visible pixels of hypothesis i, and f_ij
 // cross_model_collision_factor for hypotheses of different models, else 1.
+// Each model point is rendered as a disk of splat_radius x its model's point spacing, so that a part's
+// rendered area does not depend on how densely its model is sampled.
 // Greedy start, then simulated annealing over single toggles with a fixed seed; the best subset is kept.
 // Physical constraint of the bin: with the floor known, a candidate whose model reaches more than
 // floor_penetration x its diameter below the floor cannot be a resting part and is not eligible. The
@@ -34,11 +36,19 @@ struct RangeImage {
   std::vector<float> depth;  // +inf where no scene point
 
   bool project(const Vector3f& p, int& pixel, float& z) const {
+    float u, v;
+    if (!project(p, u, v, z)) return false;
+    const int iu = int(std::floor(u)), iv = int(std::floor(v));
+    if (iu < 0 || iv < 0 || iu >= width || iv >= height) return false;
+    pixel = iv * width + iu;
+    return true;
+  }
+  // Continuous image coordinates and depth; false behind the sensor.
+  bool project(const Vector3f& p, float& u, float& v, float& z) const {
     const Vector3f q = R_sensor_scene * (p - origin);
     if (!(q.z() > 0.0f)) return false;
-    const int u = int(std::floor(f * q.x() / q.z() + cx)), v = int(std::floor(f * q.y() / q.z() + cy));
-    if (u < 0 || v < 0 || u >= width || v >= height) return false;
-    pixel = v * width + u;
+    u = f * q.x() / q.z() + cx;
+    v = f * q.y() / q.z() + cy;
     z = q.z();
     return true;
   }
@@ -107,6 +117,20 @@ struct Sphere {
   Vector3f c;
   float r;
 };
+
+// Median distance from a point to its nearest other point, over about 300 evenly strided points.
+float median_spacing(const PointCloud& cloud) {
+  if (cloud.size() < 2) return 0.0f;
+  const KdTree tree(cloud.positions);
+  std::vector<float> nn;
+  for (std::size_t i = 0; i < cloud.size(); i += std::max<std::size_t>(1, cloud.size() / 300)) {
+    const auto k = tree.knn(cloud.positions[i], 2);
+    if (k.size() == 2) nn.push_back(std::sqrt(k[1].squared_distance));
+  }
+  if (nn.empty()) return 0.0f;
+  std::nth_element(nn.begin(), nn.begin() + long(nn.size() / 2), nn.end());
+  return nn[nn.size() / 2];
+}
 
 // Inner spheres: farthest-point samples pushed inward along -normal by r, r shrunk until the sphere
 // stays clear of the surface (nearest model point at least 0.7 r away).
@@ -179,14 +203,17 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
   std::vector<std::vector<int>> explained(n);
   std::vector<Sphere> outer(n);
   std::vector<std::vector<Sphere>> spheres_model(model_clouds.size());
+  std::vector<float> splat_model(model_clouds.size(), 0.0f);  // [scene unit] disk radius of each model point
   std::vector<char> have_spheres(model_clouds.size(), 0);
   for (std::size_t i = 0; i < n; ++i) {
     const auto& d = cands[i];
     const auto& m = model_clouds[std::size_t(d.model_index)];
     if (!have_spheres[std::size_t(d.model_index)]) {
       spheres_model[std::size_t(d.model_index)] = inner_spheres(m, s.inner_spheres);
+      if (s.splat_radius > 0.0) splat_model[std::size_t(d.model_index)] = float(s.splat_radius) * median_spacing(m);
       have_spheres[std::size_t(d.model_index)] = 1;
     }
+    const float splat = splat_model[std::size_t(d.model_index)];
     const Eigen::Matrix3f R = d.T_scene_model.linear().cast<float>();
     const Vector3f t = d.T_scene_model.translation().cast<float>();
     std::unordered_map<int, float> zbuf;
@@ -196,11 +223,25 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
       c += p;
       const Vector3f nn = R * m.normals[k];
       if (nn.dot(s.sensor_position - p) <= 0.0f) continue;  // back-facing: not rendered
-      int px;
-      float z;
-      if (!img.project(p, px, z)) continue;
-      auto [it, fresh] = zbuf.try_emplace(px, z);
-      if (!fresh) it->second = std::min(it->second, z);
+      auto put = [&](int px, float z) {
+        auto [it, fresh] = zbuf.try_emplace(px, z);
+        if (!fresh) it->second = std::min(it->second, z);
+      };
+      float u, v, z;
+      if (!img.project(p, u, v, z)) continue;
+      const float r = splat * img.f / z;  // [pixel]
+      if (r < 0.5f) {  // the point's own pixel
+        int px;
+        if (img.project(p, px, z)) put(px, z);
+        continue;
+      }
+      const int u0 = std::max(0, int(std::floor(u - r))), u1 = std::min(img.width - 1, int(std::floor(u + r)));
+      const int v0 = std::max(0, int(std::floor(v - r))), v1 = std::min(img.height - 1, int(std::floor(v + r)));
+      for (int iv = v0; iv <= v1; ++iv)
+        for (int iu = u0; iu <= u1; ++iu) {
+          const float du = float(iu) + 0.5f - u, dv = float(iv) + 0.5f - v;
+          if (du * du + dv * dv <= r * r) put(iv * img.width + iu, z);
+        }
     }
     c /= float(m.size());
     float rad = 0.0f;

@@ -448,6 +448,46 @@ TEST(GrfSwitching, SecondLookAfterTheJointVerification) {
   EXPECT_LT(nuts(0.0, &visible, &wrong), visible);
 }
 
+// Medium bin with 30 parts, seed 3: parts lie on each other, their centres closer than 0.4 x the smaller
+// diameter. After verification the NMS (that centre distance) dropped one of each such pair; verification
+// already weighs overlapping candidates, and only a second pose of one part is dropped after it. Every
+// visible flange is found, and two correct detections are that close.
+TEST(GrfSwitching, PartsLyingOnEachOtherAreBothKept) {
+  sim::BinScene bin;
+  SwitchingModels models;
+  const DetectResult r = detect_medium_bin(3, bin, models, {}, 30);
+  const GrfModel& flange = models.grf[0];
+  int visible = 0;
+  EXPECT_EQ(visible_found(r, bin, "flange", flange.cloud, flange.diameter, &visible), visible);
+  EXPECT_GE(visible, 4);
+  struct Placed {
+    Eigen::Vector3d centre;
+    double diameter;
+  };
+  std::vector<Placed> correct;
+  for (const auto& det : r.detections) {
+    const PointCloud* cloud = nullptr;
+    Vector3f centroid = Vector3f::Zero();
+    double diameter = 0.0;
+    for (const auto& m : models.grf)
+      if (m.name == det.model) cloud = &m.cloud, centroid = m.centroid, diameter = m.diameter;
+    for (const auto& m : models.vector_pairs)
+      if (m.name == det.model) cloud = &m.cloud, centroid = m.centroid, diameter = m.diameter;
+    ASSERT_NE(cloud, nullptr);
+    double best = 1e9;
+    for (const auto& p : bin.parts)
+      if (p.type == det.model)
+        best = std::min(best, (det.model == "l_bracket" ? add_error(*cloud, det.T_scene_model, p.T_scene_model)
+                                                        : adds_error(*cloud, det.T_scene_model, p.T_scene_model)) / diameter);
+    if (best < 0.1) correct.push_back({det.T_scene_model * centroid.cast<double>(), diameter});
+  }
+  double closest = 1e9;
+  for (std::size_t i = 0; i < correct.size(); ++i)
+    for (std::size_t j = i + 1; j < correct.size(); ++j)
+      closest = std::min(closest, (correct[i].centre - correct[j].centre).norm() / std::min(correct[i].diameter, correct[j].diameter));
+  EXPECT_LT(closest, 0.4);
+}
+
 // Points within the gate of a detected model's surface go, the rest stay: a box detected at a known pose
 // next to a sphere that no detection explains.
 TEST(GrfSwitching, ExplainedPointsAreThoseOnADetectedSurface) {

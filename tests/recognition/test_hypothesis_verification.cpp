@@ -8,6 +8,7 @@
 #include <numbers>
 #include "recognition/recognition_scenes.hpp"
 #include "rpk/core/error.hpp"
+#include "rpk/features/voxel_downsample.hpp"
 #include "rpk/recognition/hypothesis_verification.hpp"
 #include "rpk/sim/mesh_tools.hpp"
 #include "rpk/sim/parts.hpp"
@@ -90,6 +91,25 @@ TEST(HypothesisVerification, DuplicateOfOneBoxIsDropped) {
   const auto r = verify_hypotheses(f.scene, {f.candidate(f.truth[1]), f.candidate(nudged)}, {f.model}, settings());
   ASSERT_EQ(r.accepted.size(), 1u);
   EXPECT_EQ(r.collisions, 1);
+}
+
+// Splats: a model on a 4 mm grid (2.4 pixels here) explains most of the pixels a dense one does. One pixel
+// per point, it covers a fifth of its face, and a duplicate of it shares few pixels with the original.
+TEST(HypothesisVerification, SparseModelExplainsItsWholeFace) {
+  const Fixture f;
+  VoxelDownsampleSettings grid;
+  grid.voxel_size = 0.004f;
+  PointCloud sparse = voxel_downsample(f.model, grid).cloud;
+  ASSERT_TRUE(sparse.has_normals());
+  const std::vector<Detection> c{f.candidate(f.truth[0])};
+  const auto dense = verify_hypotheses(f.scene, c, {f.model}, settings());
+  const auto splats = verify_hypotheses(f.scene, c, {sparse}, settings());
+  HypothesisVerificationSettings points = settings();
+  points.splat_radius = 0.0;
+  const auto single = verify_hypotheses(f.scene, c, {sparse}, points);
+  EXPECT_GT(splats.explained_pixels[0], 0.7 * dense.explained_pixels[0]);
+  EXPECT_LT(single.explained_pixels[0], 0.5 * dense.explained_pixels[0]);
+  EXPECT_LT(splats.conflict_pixels[0], splats.explained_pixels[0] / 10);
 }
 
 TEST(HypothesisVerification, DeterministicAndEmptyInputs) {

@@ -47,7 +47,7 @@ struct DetectionRecord {
   std::uint64_t seed = 0;
   std::string type;
   double score = 0.0;
-  bool correct = false;   ///< matches some instance (any visibility) within the threshold
+  bool correct = false;   ///< claims an instance (any visibility) within the threshold that no better-scored detection claimed
   double error = std::numeric_limits<double>::infinity();  ///< best error / diameter over instances of the type
 };
 
@@ -55,7 +55,7 @@ struct BinEvaluationResult {
   int instances = 0;            ///< ground-truth instances with visibility > min_visibility
   int found = 0;                ///< of those, matched by a correct detection
   int detections = 0;           ///< all detections
-  int correct_detections = 0;   ///< detections matching some instance (any visibility) within the threshold
+  int correct_detections = 0;   ///< detections claiming an instance (any visibility) within the threshold, one per instance
   double recall() const { return instances ? double(found) / instances : 0.0; }
   double precision() const { return detections ? double(correct_detections) / detections : 0.0; }
   double total_detect_seconds = 0.0;   ///< over all scenes

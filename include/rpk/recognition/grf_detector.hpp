@@ -81,7 +81,7 @@ struct GrfDetectSettings {
   double icp_start_distance = 0.1;  ///< ICP gate at the first iteration, fraction of the diameter (at least 3 voxels)
   double min_score = 0.35;          ///< supported / facing model points to accept
   int min_support = 25;             ///< supported model points to accept
-  double nms_distance = 0.4;        ///< [fraction of the smaller diameter] centre distance of duplicates
+  double nms_distance = 0.4;        ///< [fraction of the smaller diameter] centre distance of duplicates (without verification)
   bool remove_dominant_plane = true;  ///< drop bin structure (floor, walls: large RANSAC planes) before matching
   double plane_distance = 1.0;      ///< plane inlier gate in scene voxels
   double plane_min_fraction = 0.02; ///< planes with fewer inliers (share of the scene) end the search

@@ -30,6 +30,13 @@ struct HypothesisVerificationSettings {
   /// the second part explains. Overlapping poses of one model stay decided by their shared pixels (the
   /// factor on those lost flanges to wrong poses straddling two true ones).
   double cross_model_collision_factor = 5.0;
+  /// Each rendered model point covers a disk of this many times its model's point spacing (median distance
+  /// to the nearest other point). One pixel per point leaves holes wherever a model is sparser than the
+  /// range image (GRF's 2.5 mm flange cloud on 1.2 mm pixels covers a third of its face), so a part's rendered
+  /// area, and the pixels it can share with a duplicate, grew with its model's density. 0.5 fills a grid's
+  /// holes but for the diagonals and spills least over the silhouette (30-part bins: 0.4 / 0.5 / 0.6 / 0.75
+  /// gave 76 / 67 / 73 / 75 wrong detections; with 0, duplicates of one part went through verification).
+  double splat_radius = 0.5;
   int inner_spheres = 48;         ///< spheres approximating each model's solid
   int annealing_iterations = 2000;  ///< simulated-annealing toggles after the greedy start (0 = greedy only)
   double initial_temperature = 0.05;  ///< as a fraction of the mean visible pixels per hypothesis

@@ -60,7 +60,7 @@ struct DetectSettings {
   /// Cluster poses with fewer than this x min_support points supported (at twice the gate) are dropped
   /// before ICP; 0 = refine every cluster (coarse cluster poses, 0.2-0.3 D off, often converge under ICP).
   double initial_support_fraction = 0.0;
-  double nms_distance = 0.4;        ///< [fraction of the smaller diameter] centre distance of duplicates
+  double nms_distance = 0.4;        ///< [fraction of the smaller diameter] centre distance of duplicates (without verification)
   bool remove_dominant_plane = true;  ///< drop bin structure (floor, rims reaching the outline, walls) before matching
   double plane_distance = 1.0;      ///< plane inlier gate in scene voxels
   double plane_min_fraction = 0.02; ///< planes with fewer inliers (share of the scene) end the search

@@ -7,6 +7,7 @@
 #include <vector>
 #include "rpk/core/point_cloud.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
+#include "rpk/search/kd_tree.hpp"
 
 namespace rpk::recognition::internal {
 
@@ -22,11 +23,21 @@ struct SelectionSettings {
   double verification_weight = 0.3;
   std::uint64_t seed = 1;
   Vector3f sensor_position = Vector3f::Zero();
-  double nms_distance = 0.4;  ///< [fraction of the smaller diameter]
+  double nms_distance = 0.4;  ///< [fraction of the smaller diameter] without verification only
+  /// After verification, a detection is a second pose of a better-ranked one of the same model when this share
+  /// of its model's points lies within duplicate_distance x the diameter of the other's surface: a flange
+  /// slid 8-17 mm in its plane (point-to-plane ICP) beside its first pose, each explaining pixels of its own,
+  /// or an L-bracket with its legs swapped. Parts stacked flat (10 mm apart, 0.11 D) are not.
+  double duplicate_distance = 0.05;
+  double duplicate_share = 0.3;
   /// Bin floor (n, d), n toward the parts (BinStructureResult::floor); NaN = unknown: no floor test
   Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
   double floor_penetration = 0.1;  ///< [fraction of the model diameter] candidates deeper below the floor are dropped
 };
+
+/// Share of about 200 evenly strided model points that, moved by T_a_b (pose b in the frame of pose a), lie
+/// within `distance` of the model (whose points `tree` holds).
+double coinciding_share(const PointCloud& model, const KdTree& tree, const Isometry3d& T_a_b, double distance);
 
 /// Fills result.detections, result.pick_order and (when verifying) candidates_verified and
 /// verification_seconds. `scene` has normals toward the sensor.
