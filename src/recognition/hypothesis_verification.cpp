@@ -285,6 +285,7 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
         collide[i].push_back(int(j));
         collide[j].push_back(int(i));
         ++out.collisions;
+        out.colliding.emplace_back(int(i), int(j));
       }
     }
 

@@ -6,6 +6,7 @@
 // rejected. Bad inputs throw.
 #include <gtest/gtest.h>
 #include <numbers>
+#include "recognition/internal/detection_selection.hpp"
 #include "recognition/recognition_scenes.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/features/voxel_downsample.hpp"
@@ -91,6 +92,19 @@ TEST(HypothesisVerification, DuplicateOfOneBoxIsDropped) {
   const auto r = verify_hypotheses(f.scene, {f.candidate(f.truth[1]), f.candidate(nudged)}, {f.model}, settings());
   ASSERT_EQ(r.accepted.size(), 1u);
   EXPECT_EQ(r.collisions, 1);
+  EXPECT_EQ(r.colliding, (std::vector<std::pair<int, int>>{{0, 1}}));
+}
+
+// Of accepted candidates that collide, the better-ranked (score x support) stays; the others are untouched.
+TEST(HypothesisVerification, OfTwoCollidingAcceptedPartsTheBetterStays) {
+  std::vector<Detection> c(4);
+  const double score[] = {0.5, 0.9, 0.7, 0.8};
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    c[i].score = score[i];
+    c[i].support = 100;
+  }
+  EXPECT_EQ(internal::without_colliding(c, {0, 1, 2, 3}, {{0, 1}, {2, 3}}), (std::vector<int>{1, 3}));
+  EXPECT_EQ(internal::without_colliding(c, {0, 2}, {{0, 1}, {2, 3}}), (std::vector<int>{0, 2}));  // 1, 3 not accepted
 }
 
 // Splats: a model on a 4 mm grid (2.4 pixels here) explains most of the pixels a dense one does. One pixel

@@ -54,6 +54,7 @@ struct HypothesisVerificationResult {
   std::vector<double> floor_depth;     ///< per candidate: [scene unit] deepest model point below the floor (0: none)
   int below_floor = 0;                 ///< candidates rejected for reaching below the floor
   int collisions = 0;                  ///< colliding candidate pairs found
+  std::vector<std::pair<int, int>> colliding;  ///< those pairs (i < j), candidate indices
   double cost = 0.0;                   ///< of the accepted subset (lower is better)
   double seconds = 0.0;
 };

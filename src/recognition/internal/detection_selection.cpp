@@ -26,6 +26,28 @@ double coinciding_share(const PointCloud& model, const KdTree& tree, const Isome
   return double(on) / double(probes);
 }
 
+std::vector<int> without_colliding(const std::vector<Detection>& candidates, const std::vector<int>& accepted,
+                                   const std::vector<std::pair<int, int>>& colliding) {
+  std::vector<int> order = accepted;
+  auto rank = [&](int i) { return candidates[std::size_t(i)].score * candidates[std::size_t(i)].support; };
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return rank(a) > rank(b); });
+  std::vector<std::vector<int>> hits(candidates.size());
+  for (const auto& [a, b] : colliding) {
+    hits[std::size_t(a)].push_back(b);
+    hits[std::size_t(b)].push_back(a);
+  }
+  std::vector<char> kept(candidates.size(), 0);
+  for (int i : order) {
+    bool hit = false;
+    for (int j : hits[std::size_t(i)]) hit = hit || kept[std::size_t(j)];
+    kept[std::size_t(i)] = !hit;
+  }
+  std::vector<int> out;
+  for (int i : accepted)
+    if (kept[std::size_t(i)]) out.push_back(i);
+  return out;
+}
+
 void select_detections(const PointCloud& scene, std::vector<Detection> candidates, const std::vector<SelectionModel>& models,
                        const SelectionSettings& s, DetectResult& result) {
   // Physically impossible poses first, so they neither win the NMS below nor enter verification.
@@ -45,7 +67,8 @@ void select_detections(const PointCloud& scene, std::vector<Detection> candidate
     hv.floor_penetration = s.floor_penetration;
     const HypothesisVerificationResult v = verify_hypotheses(scene, candidates, clouds, hv);
     std::vector<Detection> kept;
-    for (int i : v.accepted) {
+    const std::vector<int> accepted = without_colliding(candidates, v.accepted, v.colliding);
+    for (int i : accepted) {
       Detection d = candidates[std::size_t(i)];
       d.explained_pixels = v.explained_pixels[std::size_t(i)];
       kept.push_back(d);

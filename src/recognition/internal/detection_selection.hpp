@@ -35,6 +35,13 @@ struct SelectionSettings {
   double floor_penetration = 0.1;  ///< [fraction of the model diameter] candidates deeper below the floor are dropped
 };
 
+/// Of the accepted candidates (indices, ascending), those that collide with no better-ranked accepted one
+/// (score x support). Verification weighs a collision against the pixels each part explains, and can keep
+/// both; two parts cannot fill one space. Held-out medium bins, vector pairs alone: wrong flange poses
+/// beside true ones and duplicates went (precision 0.941 -> 0.962).
+std::vector<int> without_colliding(const std::vector<Detection>& candidates, const std::vector<int>& accepted,
+                                   const std::vector<std::pair<int, int>>& colliding);
+
 /// Share of about 200 evenly strided model points that, moved by T_a_b (pose b in the frame of pose a), lie
 /// within `distance` of the model (whose points `tree` holds).
 double coinciding_share(const PointCloud& model, const KdTree& tree, const Isometry3d& T_a_b, double distance);
