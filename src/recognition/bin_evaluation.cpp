@@ -2,10 +2,10 @@
 // ADD / ADD-S < 10 % of the diameter (Hinterstoisser et al. 2012) over instances with visibility > 50 % of
 // what one view can show, precision over detections, detection time per scene per model, and per-instance
 // records for recognition rate against occlusion. The detector is a callback (vector pairs by default).
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <numeric>
-#include <algorithm>
 #include <set>
 #include <sstream>
 #include "rpk/core/error.hpp"

@@ -54,6 +54,20 @@ struct RangeImage {
   }
 };
 
+// Median distance from a point to its nearest other point, over about 300 evenly strided points.
+float median_spacing(const PointCloud& cloud) {
+  if (cloud.size() < 2) return 0.0f;
+  const KdTree tree(cloud.positions);
+  std::vector<float> nn;
+  for (std::size_t i = 0; i < cloud.size(); i += std::max<std::size_t>(1, cloud.size() / 300)) {
+    const auto k = tree.knn(cloud.positions[i], 2);
+    if (k.size() == 2) nn.push_back(std::sqrt(k[1].squared_distance));
+  }
+  if (nn.empty()) return 0.0f;
+  std::nth_element(nn.begin(), nn.begin() + long(nn.size() / 2), nn.end());
+  return nn[nn.size() / 2];
+}
+
 RangeImage make_range_image(const PointCloud& scene, const Vector3f& sensor, double pixel_size, double& spacing_out) {
   RangeImage img;
   img.origin = sensor;
@@ -77,14 +91,8 @@ RangeImage make_range_image(const PointCloud& scene, const Vector3f& sensor, dou
   const float median_depth = std::max(1e-6f, depths[depths.size() / 2]);
   double spacing = pixel_size;
   if (!(spacing > 0.0)) {
-    const KdTree tree(scene.positions);
-    std::vector<float> nn;
-    for (std::size_t i = 0; i < scene.size(); i += std::max<std::size_t>(1, scene.size() / 300)) {
-      const auto k = tree.knn(scene.positions[i], 2);
-      if (k.size() == 2) nn.push_back(std::sqrt(k[1].squared_distance));
-    }
-    std::nth_element(nn.begin(), nn.begin() + long(nn.size() / 2), nn.end());
-    spacing = nn.empty() ? 1e-3 : std::max(1e-9, double(nn[nn.size() / 2]));
+    const float nn = median_spacing(scene);
+    spacing = nn > 0.0f ? std::max(1e-9, double(nn)) : 1e-3;
     spacing *= 1.2;  // a little coarser than the points so the image has few holes
   }
   spacing_out = spacing;
@@ -118,19 +126,6 @@ struct Sphere {
   float r;
 };
 
-// Median distance from a point to its nearest other point, over about 300 evenly strided points.
-float median_spacing(const PointCloud& cloud) {
-  if (cloud.size() < 2) return 0.0f;
-  const KdTree tree(cloud.positions);
-  std::vector<float> nn;
-  for (std::size_t i = 0; i < cloud.size(); i += std::max<std::size_t>(1, cloud.size() / 300)) {
-    const auto k = tree.knn(cloud.positions[i], 2);
-    if (k.size() == 2) nn.push_back(std::sqrt(k[1].squared_distance));
-  }
-  if (nn.empty()) return 0.0f;
-  std::nth_element(nn.begin(), nn.begin() + long(nn.size() / 2), nn.end());
-  return nn[nn.size() / 2];
-}
 
 // Inner spheres: farthest-point samples pushed inward along -normal by r, r shrunk until the sphere
 // stays clear of the surface (nearest model point at least 0.7 r away).
