@@ -450,7 +450,7 @@ TEST(GrfSwitching, SecondLookAfterTheJointVerification) {
 
 // Medium bin with 30 parts, seed 3: parts lie on each other, their centres closer than 0.4 x the smaller
 // diameter. After verification the NMS (that centre distance) dropped one of each such pair; verification
-// already weighs overlapping candidates, and only a second pose of one part is dropped after it. Every
+// already weighs overlapping candidates, and only the worse of two colliding ones goes after it. Every
 // visible flange is found, and two correct detections are that close.
 TEST(GrfSwitching, PartsLyingOnEachOtherAreBothKept) {
   sim::BinScene bin;

@@ -7,24 +7,9 @@
 #include <numeric>
 #include <string>
 
-#include <memory>
-
 #include "rpk/recognition/hypothesis_verification.hpp"
-#include "rpk/search/kd_tree.hpp"
 
 namespace rpk::recognition::internal {
-
-double coinciding_share(const PointCloud& model, const KdTree& tree, const Isometry3d& T_a_b, double distance) {
-  if (model.empty()) return 0.0;
-  const float d2 = float(distance * distance);
-  std::size_t on = 0, probes = 0;
-  for (std::size_t k = 0; k < model.size(); k += std::max<std::size_t>(1, model.size() / 200)) {
-    Neighbor nb;
-    ++probes;
-    on += tree.nearest((T_a_b * model.positions[k].cast<double>()).cast<float>(), nb) && nb.squared_distance <= d2;
-  }
-  return double(on) / double(probes);
-}
 
 std::vector<int> without_colliding(const std::vector<Detection>& candidates, const std::vector<int>& accepted,
                                    const std::vector<std::pair<int, int>>& colliding) {
@@ -77,10 +62,10 @@ void select_detections(const PointCloud& scene, std::vector<Detection> candidate
     result.verification_seconds = v.seconds;
     candidates = std::move(kept);
   }
-  // Best score x support first. Without verification, NMS drops candidates centred near an accepted one.
-  // After verification, which weighs overlapping candidates by their shared pixels and collisions, that
-  // dropped true parts lying on each other (12 of 42 misses in 60 bins of 30 parts); only a second pose of
-  // one part is dropped there (coinciding_duplicate).
+  // NMS, without verification only: best score x support first; drop candidates centred near an accepted
+  // one. After verification, which weighs overlapping candidates by their shared pixels and collisions (and
+  // keeps the better of two colliding ones), it dropped true parts lying on each other: 12 of 42 misses in
+  // 60 bins of 30 parts.
   std::stable_sort(candidates.begin(), candidates.end(), [](const Detection& a, const Detection& b) {
     const double qa = a.score * a.support, qb = b.score * b.support;
     return qa != qb ? qa > qb : a.support > b.support;
@@ -88,24 +73,16 @@ void select_detections(const PointCloud& scene, std::vector<Detection> candidate
   auto centre = [&](const Detection& d) {
     return Eigen::Vector3d(d.T_scene_model * models[std::size_t(d.model_index)].centroid.cast<double>());
   };
-  std::vector<std::unique_ptr<KdTree>> trees(models.size());
-  auto coinciding_duplicate = [&](const Detection& c, const Detection& a) {
-    const SelectionModel& sm = models[std::size_t(c.model_index)];
-    auto& tree = trees[std::size_t(c.model_index)];
-    if (!tree) tree = std::make_unique<KdTree>(sm.cloud->positions);
-    return coinciding_share(*sm.cloud, *tree, a.T_scene_model.inverse() * c.T_scene_model, s.duplicate_distance * sm.diameter) >=
-           s.duplicate_share;
-  };
   result.detections.clear();
   for (const auto& c : candidates) {
     const double dc = models[std::size_t(c.model_index)].diameter;
     bool dup = false;
     for (const auto& a : result.detections) {
       const double da = models[std::size_t(a.model_index)].diameter;
-      const double dist = (centre(c) - centre(a)).norm();
-      if (!s.verify_hypotheses) dup = dist < s.nms_distance * std::min(dc, da);
-      else dup = a.model_index == c.model_index && dist < dc && coinciding_duplicate(c, a);
-      if (dup) break;
+      if (!s.verify_hypotheses && (centre(c) - centre(a)).norm() < s.nms_distance * std::min(dc, da)) {
+        dup = true;
+        break;
+      }
     }
     if (!dup) result.detections.push_back(c);
   }

@@ -7,7 +7,6 @@
 #include <vector>
 #include "rpk/core/point_cloud.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
-#include "rpk/search/kd_tree.hpp"
 
 namespace rpk::recognition::internal {
 
@@ -24,12 +23,6 @@ struct SelectionSettings {
   std::uint64_t seed = 1;
   Vector3f sensor_position = Vector3f::Zero();
   double nms_distance = 0.4;  ///< [fraction of the smaller diameter] without verification only
-  /// After verification, a detection is a second pose of a better-ranked one of the same model when this share
-  /// of its model's points lies within duplicate_distance x the diameter of the other's surface: a flange
-  /// slid 8-17 mm in its plane (point-to-plane ICP) beside its first pose, each explaining pixels of its own,
-  /// or an L-bracket with its legs swapped. Parts stacked flat (10 mm apart, 0.11 D) are not.
-  double duplicate_distance = 0.05;
-  double duplicate_share = 0.3;
   /// Bin floor (n, d), n toward the parts (BinStructureResult::floor); NaN = unknown: no floor test
   Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
   double floor_penetration = 0.1;  ///< [fraction of the model diameter] candidates deeper below the floor are dropped
@@ -38,13 +31,10 @@ struct SelectionSettings {
 /// Of the accepted candidates (indices, ascending), those that collide with no better-ranked accepted one
 /// (score x support). Verification weighs a collision against the pixels each part explains, and can keep
 /// both; two parts cannot fill one space. Held-out medium bins, vector pairs alone: wrong flange poses
-/// beside true ones and duplicates went (precision 0.941 -> 0.962).
+/// beside true ones and duplicates went (precision 0.941 -> 0.962). It also drops a second pose of one part
+/// (a flange slid 8-17 mm in its plane by point-to-plane ICP, an L-bracket with its legs swapped).
 std::vector<int> without_colliding(const std::vector<Detection>& candidates, const std::vector<int>& accepted,
                                    const std::vector<std::pair<int, int>>& colliding);
-
-/// Share of about 200 evenly strided model points that, moved by T_a_b (pose b in the frame of pose a), lie
-/// within `distance` of the model (whose points `tree` holds).
-double coinciding_share(const PointCloud& model, const KdTree& tree, const Isometry3d& T_a_b, double distance);
 
 /// Fills result.detections, result.pick_order and (when verifying) candidates_verified and
 /// verification_seconds. `scene` has normals toward the sensor.
