@@ -97,6 +97,7 @@ BinEvaluationResult evaluate_on_bins(const BinEvaluationSettings& s) {
       dr.seed = bs.seed;
       dr.type = d.model;
       dr.score = d.score;
+      dr.visibility = d.visibility;
       const auto em = eval_models.find(d.model);
       if (em == eval_models.end()) continue;
       std::size_t claim = scene.parts.size();
@@ -109,7 +110,10 @@ BinEvaluationResult evaluate_on_bins(const BinEvaluationSettings& s) {
                            em->second.diameter;
         auto& ir = out.instance_records[first_instance + i];
         ir.error = std::min(ir.error, err);
-        dr.error = std::min(dr.error, err);
+        if (err < dr.error) {
+          dr.error = err;
+          dr.instance_visibility = part.visibility;
+        }
         if (err < claim_error && !claimed[i]) {
           claim = i;
           claim_error = err;

@@ -119,9 +119,33 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   }
   v.verify_hypotheses = false;
   v.nms_distance = 0.0;
-  const PointCloud cloud = verification_cloud(scene, models, s);
+  const PointCloud grid = verification_cloud(scene, models, s);
+  // The bin structure on the verification grid (floor: the GRF detector's when it found one) is background:
+  // it sets the depth for the conflict test but is evidence for no part.
+  const auto [dmin, dmax] = diameter_range(models);
+  GrfDetectSettings structure_settings = s.grf;
+  structure_settings.sensor_position = s.sensor_position;
+  internal::BinStructureSettings bss = internal::bin_structure_settings_from(structure_settings, float(s.grf.scene_voxel * dmin), dmax);
+  bss.known_floor = parts.front().floor;
+  const internal::BinStructureResult bin = internal::remove_bin_structure(grid, bss);
+  PointCloud cloud = grid, background;
+  if (bin.floor_plane >= 0 && bin.removed > 0) {
+    cloud = select(grid, bin.keep);
+    std::vector<std::size_t> structure;
+    for (std::size_t i = 0, k = 0; i < grid.size(); ++i) {
+      if (k < bin.keep.size() && bin.keep[k] == i) ++k;
+      else structure.push_back(i);
+    }
+    background = select(grid, structure);
+  }
   std::vector<internal::SelectionModel> selection = internal::selection_models(models.grf);
   internal::SelectionSettings ss = internal::selection_settings(s.grf);
+  ss.background = &background;
+  // Every part verification accepts, however hidden, counts as explaining the scene where the detectors
+  // look again; only the final selection leaves out the barely visible (min_reported_visibility). Dropped
+  // early, they let the vector pairs put hex nuts on their visible patches.
+  ss.min_reported_visibility = 0.0;
+  ss.max_flush_hidden_share = std::numeric_limits<double>::infinity();
   ss.sensor_position = s.sensor_position;
   ss.floor_penetration = s.grf.floor_penetration;
   // The vector pairs look where the GRF detections that verification accepts on their own leave the scene
@@ -147,21 +171,18 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   // (the smallest model's voxel, 1 mm with a hex nut) a medium bin whose floor is mostly covered by flat
   // flanges (seed 32) gave the rim plane, 0.1 m up, as the floor (GRF's grid: the floor): every candidate
   // lay below it.
-  Eigen::Vector4f floor = merged.floor;
-  if (!floor.allFinite()) {
-    const auto [dmin, dmax] = diameter_range(models);
-    GrfDetectSettings floor_settings = s.grf;
-    floor_settings.sensor_position = s.sensor_position;
-    floor = internal::remove_bin_structure(cloud, internal::bin_structure_settings_from(floor_settings, float(s.grf.scene_voxel * dmin), dmax)).floor;
-  }
+  const Eigen::Vector4f floor = merged.floor.allFinite() ? merged.floor : bin.floor;
   for (const auto& m : internal::selection_models(models.vector_pairs)) selection.push_back(m);
   ss.floor = floor;
   DetectResult out = merged;
   out.detections.clear();
   out.pick_order.clear();
   const DetectSettings& look = s.vector_pairs;
+  internal::SelectionSettings final_ss = ss;
+  final_ss.min_reported_visibility = s.grf.min_reported_visibility;
+  final_ss.max_flush_hidden_share = s.grf.max_flush_hidden_share;
   if (!(look.second_look_gate > 0.0)) {
-    internal::select_detections(cloud, std::move(merged.detections), selection, ss, out);
+    internal::select_detections(cloud, std::move(merged.detections), selection, final_ss, out);
   } else {
     // Second look (DetectSettings::second_look_gate): both detectors again on the scene without what the
     // jointly verified detections explain; their candidates need second_look_support x their model's points
@@ -185,7 +206,7 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
       out.detections.clear();
       out.pick_order.clear();
       const double first_verification = out.verification_seconds;
-      internal::select_detections(cloud, std::move(all), selection, ss, out);
+      internal::select_detections(cloud, std::move(all), selection, final_ss, out);
       out.verification_seconds += first_verification;
     }
   }

@@ -8,6 +8,10 @@
 // Each model point is rendered as a disk of splat_radius x its model's point spacing, so that a part's
 // rendered area does not depend on how densely its model is sampled.
 // Greedy start, then simulated annealing over single toggles with a fixed seed; the best subset is kept.
+// Background points (the bin's floor and walls) enter the range image for depth but no hypothesis explains
+// them. Per candidate the result also holds a visibility estimate (share of model points on the measured
+// part surface) and its pixels hidden behind a surface flush with its own visible face, for the detectors
+// to leave out what cannot be a pickable part.
 // Physical constraint of the bin: with the floor known, a candidate whose model reaches more than
 // floor_penetration x its diameter below the floor cannot be a resting part and is not eligible. The
 // rendered-depth test cannot see this: the sunk leg of a bracket turned over onto its visible face is
@@ -34,6 +38,7 @@ struct RangeImage {
   float f = 1.0f, cx = 0.0f, cy = 0.0f;
   int width = 0, height = 0;
   std::vector<float> depth;  // +inf where no scene point
+  std::vector<char> background;  // the nearest surface at the pixel is background (bin floor, walls)
 
   bool project(const Vector3f& p, int& pixel, float& z) const {
     float u, v;
@@ -68,12 +73,21 @@ float median_spacing(const PointCloud& cloud) {
   return nn[nn.size() / 2];
 }
 
-RangeImage make_range_image(const PointCloud& scene, const Vector3f& sensor, double pixel_size, double& spacing_out) {
+// Depth of the nearest of the scene and background points at each pixel (background may be null); the
+// image looks at and spans both.
+RangeImage make_range_image(const PointCloud& scene, const PointCloud* background, const Vector3f& sensor, double pixel_size,
+                            double& spacing_out) {
   RangeImage img;
   img.origin = sensor;
+  std::vector<const PointCloud*> clouds{&scene};
+  if (background && !background->empty()) clouds.push_back(background);
   Vector3f c = Vector3f::Zero();
-  for (const auto& p : scene.positions) c += p;
-  c /= float(scene.size());
+  std::size_t total = 0;
+  for (const PointCloud* cloud : clouds) {
+    for (const auto& p : cloud->positions) c += p;
+    total += cloud->size();
+  }
+  c /= float(total);
   Vector3f z = c - sensor;
   if (z.norm() < 1e-12f) z = -Vector3f::UnitZ();
   z.normalize();
@@ -85,8 +99,9 @@ RangeImage make_range_image(const PointCloud& scene, const Vector3f& sensor, dou
   img.R_sensor_scene.row(2) = z.transpose();
   // Median depth and point spacing set the focal length so one pixel is about one point.
   std::vector<float> depths;
-  for (std::size_t i = 0; i < scene.size(); i += std::max<std::size_t>(1, scene.size() / 500))
-    depths.push_back(z.dot(scene.positions[i] - sensor));
+  for (const PointCloud* cloud : clouds)
+    for (std::size_t i = 0; i < cloud->size(); i += std::max<std::size_t>(1, total / 500))
+      depths.push_back(z.dot(cloud->positions[i] - sensor));
   std::nth_element(depths.begin(), depths.begin() + long(depths.size() / 2), depths.end());
   const float median_depth = std::max(1e-6f, depths[depths.size() / 2]);
   double spacing = pixel_size;
@@ -98,14 +113,15 @@ RangeImage make_range_image(const PointCloud& scene, const Vector3f& sensor, dou
   spacing_out = spacing;
   img.f = float(median_depth / spacing);
   float umin = 1e30f, umax = -1e30f, vmin = 1e30f, vmax = -1e30f;
-  for (const auto& p : scene.positions) {
-    const Vector3f q = img.R_sensor_scene * (p - sensor);
-    if (!(q.z() > 0.0f)) continue;
-    umin = std::min(umin, img.f * q.x() / q.z());
-    umax = std::max(umax, img.f * q.x() / q.z());
-    vmin = std::min(vmin, img.f * q.y() / q.z());
-    vmax = std::max(vmax, img.f * q.y() / q.z());
-  }
+  for (const PointCloud* cloud : clouds)
+    for (const auto& p : cloud->positions) {
+      const Vector3f q = img.R_sensor_scene * (p - sensor);
+      if (!(q.z() > 0.0f)) continue;
+      umin = std::min(umin, img.f * q.x() / q.z());
+      umax = std::max(umax, img.f * q.x() / q.z());
+      vmin = std::min(vmin, img.f * q.y() / q.z());
+      vmax = std::max(vmax, img.f * q.y() / q.z());
+    }
   if (umin > umax) throw InvalidArgument("verify_hypotheses: no scene point in front of the sensor position");
   const float margin = 4.0f;
   img.cx = -umin + margin;
@@ -113,11 +129,19 @@ RangeImage make_range_image(const PointCloud& scene, const Vector3f& sensor, dou
   img.width = std::min(4000, int(umax - umin + 2 * margin) + 1);
   img.height = std::min(4000, int(vmax - vmin + 2 * margin) + 1);
   img.depth.assign(std::size_t(img.width) * std::size_t(img.height), std::numeric_limits<float>::infinity());
-  for (const auto& p : scene.positions) {
-    int px;
-    float d;
-    if (img.project(p, px, d)) img.depth[std::size_t(px)] = std::min(img.depth[std::size_t(px)], d);
-  }
+  img.background.assign(img.depth.size(), 0);
+  auto draw = [&](const PointCloud& cloud, char is_background) {
+    for (const auto& p : cloud.positions) {
+      int px;
+      float d;
+      if (img.project(p, px, d) && d < img.depth[std::size_t(px)]) {
+        img.depth[std::size_t(px)] = d;
+        img.background[std::size_t(px)] = is_background;
+      }
+    }
+  };
+  draw(scene, 0);
+  if (background) draw(*background, 1);
   return img;
 }
 
@@ -185,13 +209,15 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
   out.explained_pixels.assign(n, 0);
   out.conflict_pixels.assign(n, 0);
   out.visible_pixels.assign(n, 0);
+  out.visibility.assign(n, 0.0);
+  out.flush_hidden_pixels.assign(n, 0);
   out.floor_depth.assign(n, 0.0);
   if (n == 0) {
     out.seconds = timer.seconds();
     return out;
   }
   double spacing = 0.0;
-  const RangeImage img = make_range_image(scene, s.sensor_position, s.pixel_size, spacing);
+  const RangeImage img = make_range_image(scene, s.background, s.sensor_position, s.pixel_size, spacing);
   const float tol = float(s.depth_tolerance > 0.0 ? s.depth_tolerance : 2.0 * spacing);
 
   // Render each hypothesis (facing model points, z-buffered per pixel) against the scene depth.
@@ -213,6 +239,7 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
     const Vector3f t = d.T_scene_model.translation().cast<float>();
     std::unordered_map<int, float> zbuf;
     Vector3f c = Vector3f::Zero();
+    int seen = 0;  // model points on the measured part surface at their own pixel
     for (std::size_t k = 0; k < m.size(); ++k) {
       const Vector3f p = R * m.positions[k] + t;
       c += p;
@@ -224,6 +251,12 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
       };
       float u, v, z;
       if (!img.project(p, u, v, z)) continue;
+      {
+        int own;
+        float zo;
+        if (img.project(p, own, zo) && !img.background[std::size_t(own)] && std::abs(zo - img.depth[std::size_t(own)]) <= tol)
+          ++seen;
+      }
       const float r = splat * img.f / z;  // [pixel]
       if (r < 0.5f) {  // the point's own pixel
         int px;
@@ -238,6 +271,7 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
           if (du * du + dv * dv <= r * r) put(iv * img.width + iu, z);
         }
     }
+    out.visibility[i] = double(seen) / double(m.size());
     c /= float(m.size());
     float rad = 0.0f;
     for (const auto& p : m.positions) rad = std::max(rad, (R * p + t - c).norm());
@@ -249,12 +283,26 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
         ++out.conflict_pixels[i];  // the sensor sees through where this hypothesis claims a surface
         ++out.visible_pixels[i];
       } else if (z <= ds + tol) {
+        if (img.background[std::size_t(px)]) continue;  // on the bin's floor or wall: not part evidence
         explained[i].push_back(px);
         ++out.visible_pixels[i];
       }  // else hidden behind the scene surface: occluded, no evidence either way
     }
     std::sort(explained[i].begin(), explained[i].end());
     out.explained_pixels[i] = int(explained[i].size());
+    // Hidden pixels behind a surface flush with one of this hypothesis's explained pixels nearby.
+    for (const auto& [px, z] : zbuf) {
+      const float ds = img.depth[std::size_t(px)];
+      if (!std::isfinite(ds) || !(z > ds + 2.0f * tol)) continue;
+      const int pu = px % img.width, pv = px / img.width, reach = 3;
+      bool flush = false;
+      for (int qv = std::max(0, pv - reach); qv <= std::min(img.height - 1, pv + reach) && !flush; ++qv)
+        for (int qu = std::max(0, pu - reach); qu <= std::min(img.width - 1, pu + reach) && !flush; ++qu) {
+          const int q = qv * img.width + qu;
+          flush = std::abs(img.depth[std::size_t(q)] - ds) < tol && std::binary_search(explained[i].begin(), explained[i].end(), q);
+        }
+      out.flush_hidden_pixels[i] += flush;
+    }
   }
 
   // Collisions: outer spheres first, then inner spheres.

@@ -327,7 +327,10 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   // again on the scene without what the verified first-pass detections explain.
   if (!first.candidates.empty() && most_parts_worth > s.second_look_parts) {
     DetectResult accepted;
-    internal::select_detections(first.scene, first.candidates, selection, ss, accepted);
+    internal::SelectionSettings all_accepted = ss;  // however hidden, they explain the scene (grf_switching.cpp)
+    all_accepted.min_reported_visibility = 0.0;
+    all_accepted.max_flush_hidden_share = std::numeric_limits<double>::infinity();
+    internal::select_detections(first.scene, first.candidates, selection, all_accepted, accepted);
     internal::ExplainingModels explaining;
     explaining.add(models);
     const PointCloud rest = internal::without_explained_points(remove_non_finite(scene_in), accepted.detections, explaining, s.second_look_gate);

@@ -77,6 +77,20 @@ TEST(CliRecognize, TrainDetectFlangeAtKnownPose) {
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("--verification-weight"), std::string::npos) << bad.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "det_bad.json"));
+
+  // --min-reported-visibility reaches selection: the flange shows about 0.3 of itself from above, so a
+  // floor of 0.9 leaves nothing; the detections carry the estimate and the JSON the floor used.
+  EXPECT_DOUBLE_EQ(j["min_reported_visibility"].get<double>(), recognition::DetectSettings{}.min_reported_visibility);
+  const double shown = j["detections"][0]["visibility"].get<double>();
+  EXPECT_GT(shown, 0.15);
+  EXPECT_LT(shown, 0.6);
+  auto v9 = test::run_rpk({"recognize", "detect", "--model", (dir / "flange.rpkm").string(), (dir / "scene.ply").string(), "-o",
+                           (dir / "det_v9.json").string(), "--sensor", "0,0,0.45", "--min-reported-visibility", "0.9"});
+  ASSERT_EQ(v9.exit_code, 0) << v9.err;
+  std::ifstream f9(dir / "det_v9.json");
+  const auto j9 = nlohmann::json::parse(f9);
+  EXPECT_EQ(j9["detections"].size(), 0u) << j9.dump();
+  EXPECT_DOUBLE_EQ(j9["min_reported_visibility"].get<double>(), 0.9);
 }
 
 // `rpk recognize eval -o` writes the summary plus per-instance records (visibility, found, error) that

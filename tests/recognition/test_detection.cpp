@@ -176,6 +176,7 @@ TEST(VectorPairDetection, PartsOnAlmostHiddenNeighboursNeedTheirShareOfSupport) 
   expect_every_part_found_and_none_wrong(r);
   DetectSettings any_support;
   any_support.min_support_fraction = 0.0;
+  any_support.min_reported_visibility = 0.0;  // the nut shows less than 0.15 of itself: that floor drops it too
   const auto loose = evaluate_medium_flange_nut_bin(54, any_support);
   EXPECT_GT(loose.detections, loose.correct_detections) << loose.per_scene.front();
 }

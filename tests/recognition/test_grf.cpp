@@ -4,7 +4,9 @@
 // patches, bins where flanges lie flat side by side (every visible one found) and where L-brackets were
 // turned end for end or into the floor (no wrong detection), and bad input.
 #include <gtest/gtest.h>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include "recognition/internal/explained_points.hpp"
 #include "recognition/recognition_scenes.hpp"
@@ -486,6 +488,61 @@ TEST(GrfSwitching, PartsLyingOnEachOtherAreBothKept) {
     for (std::size_t j = i + 1; j < correct.size(); ++j)
       closest = std::min(closest, (correct[i].centre - correct[j].centre).norm() / std::min(correct[i].diameter, correct[j].diameter));
   EXPECT_LT(closest, 0.4);
+}
+
+// 30-part seed 32: a hex nut matched onto the face of a flange of visibility 0.19, its sides hidden inside
+// that flange behind the face around its outline, is not reported (without the two report filters it is), and
+// no reported part shows less than 0.15 of itself. The visibility estimate of correct detections follows the
+// simulator's ground truth.
+TEST(GrfSwitching, FlushAndBarelyVisiblePartsAreNotReported) {
+  sim::BinScene bin;
+  SwitchingModels models;
+  const DetectResult r = detect_medium_bin(32, bin, models, {}, 30);
+  SwitchingSettings unfiltered;
+  unfiltered.grf.min_reported_visibility = unfiltered.vector_pairs.min_reported_visibility = 0.0;
+  unfiltered.grf.max_flush_hidden_share = unfiltered.vector_pairs.max_flush_hidden_share = std::numeric_limits<double>::infinity();
+  const DetectResult all = detect_medium_bin(32, bin, models, unfiltered, 30);
+  // Per detection: ADD (L-bracket) or ADD-S / D to the nearest part of its type, and that part.
+  auto nearest = [&](const Detection& det, const sim::BinPart** part) {
+    const PointCloud* cloud = nullptr;
+    double diameter = 0.0;
+    for (const auto& m : models.grf)
+      if (m.name == det.model) cloud = &m.cloud, diameter = m.diameter;
+    for (const auto& m : models.vector_pairs)
+      if (m.name == det.model) cloud = &m.cloud, diameter = m.diameter;
+    double best = 1e9;
+    for (const auto& p : bin.parts) {
+      if (p.type != det.model) continue;
+      const double e = (det.model == "l_bracket" ? add_error(*cloud, det.T_scene_model, p.T_scene_model)
+                                                 : adds_error(*cloud, det.T_scene_model, p.T_scene_model)) / diameter;
+      if (e < best) best = e, *part = &p;
+    }
+    return best;
+  };
+  auto phantom_nuts = [&](const DetectResult& d) {
+    int n = 0;
+    for (const auto& det : d.detections) {
+      const sim::BinPart* p = nullptr;
+      n += det.model == "hex_nut" && nearest(det, &p) > 0.5;
+    }
+    return n;
+  };
+  EXPECT_EQ(phantom_nuts(r), 0);
+  EXPECT_GE(phantom_nuts(all), 1);
+  double least = 1.0, least_unfiltered = 1.0;
+  for (const auto& det : r.detections) least = std::min(least, det.visibility);
+  for (const auto& det : all.detections) least_unfiltered = std::min(least_unfiltered, det.visibility);
+  EXPECT_GE(least, 0.15);
+  EXPECT_LT(least_unfiltered, 0.15);
+  std::vector<double> gap;
+  for (const auto& det : r.detections) {
+    const sim::BinPart* p = nullptr;
+    if (nearest(det, &p) < 0.1) gap.push_back(std::abs(det.visibility - p->visibility));
+  }
+  ASSERT_GE(gap.size(), 12u);
+  std::sort(gap.begin(), gap.end());
+  EXPECT_LT(gap[gap.size() / 2], 0.03);
+  EXPECT_LT(gap[gap.size() * 9 / 10], 0.08);
 }
 
 // Points within the gate of a detected model's surface go, the rest stay: a box detected at a known pose

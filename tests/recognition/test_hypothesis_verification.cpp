@@ -126,6 +126,60 @@ TEST(HypothesisVerification, SparseModelExplainsItsWholeFace) {
   EXPECT_LT(splats.conflict_pixels[0], splats.explained_pixels[0] / 10);
 }
 
+// A box sunk into the floor with its top face flush with it, where nothing stands: its top face "explains"
+// floor pixels and its sides are hidden behind the floor, which continues that face. The true boxes show
+// 0.22 (top face) to 0.5 (one view of a convex solid) of their surface, and nothing flush hides them.
+TEST(HypothesisVerification, FlushPartIsSeenAndFloorAsBackgroundExplainsNothing) {
+  const Fixture f;
+  const Detection flush = f.candidate(pose(0.13, -0.13, -0.015, 0.2));
+  const std::vector<Detection> c{f.candidate(f.truth[0]), f.candidate(f.truth[1]), flush,
+                                 f.candidate(pose(0.0, -0.1, 0.08, 0.0))};  // 3: floating (conflict)
+  const auto r = verify_hypotheses(f.scene, c, {f.model}, settings());
+  EXPECT_EQ(r.accepted, (std::vector<int>{0, 1, 2}));
+  EXPECT_GT(r.explained_pixels[2], 200);
+  EXPECT_GT(r.flush_hidden_pixels[2], r.explained_pixels[2] / 4);
+  for (int i : {0, 1}) {
+    EXPECT_GT(r.visibility[std::size_t(i)], 0.2) << i;
+    EXPECT_LT(r.visibility[std::size_t(i)], 0.5) << i;
+    EXPECT_LT(r.flush_hidden_pixels[std::size_t(i)], r.explained_pixels[std::size_t(i)] / 20) << i;
+  }
+  // The floor as background: depth for the conflict test, evidence for no part.
+  std::vector<std::size_t> on_floor, off_floor;
+  for (std::size_t i = 0; i < f.scene.size(); ++i) (f.scene.positions[i].z() < 0.001f ? on_floor : off_floor).push_back(i);
+  const PointCloud background = select(f.scene, on_floor);
+  auto s = settings();
+  s.background = &background;
+  const auto b = verify_hypotheses(select(f.scene, off_floor), c, {f.model}, s);
+  EXPECT_EQ(b.accepted, (std::vector<int>{0, 1}));
+  EXPECT_EQ(b.explained_pixels[2], 0);
+  EXPECT_EQ(b.visibility[2], 0.0);
+  EXPECT_GT(b.conflict_pixels[3], 200);
+  EXPECT_NEAR(b.explained_pixels[0], r.explained_pixels[0], r.explained_pixels[0] / 20);
+}
+
+// Selection reports neither a part flush with the surface around it nor one showing too little of itself.
+TEST(HypothesisVerification, FlushOrBarelyVisiblePartsAreNotReported) {
+  const Fixture f;
+  const std::vector<internal::SelectionModel> models{{&f.model, Vector3f::Zero(), bounding_box(f.model).diagonal()}};
+  internal::SelectionSettings s;
+  s.sensor_position = kSensor.cast<float>();
+  auto detections = [&](const std::vector<Detection>& c) {
+    DetectResult r;
+    internal::select_detections(f.scene, c, models, s, r);
+    return r.detections.size();
+  };
+  const std::vector<Detection> flush{f.candidate(pose(0.13, -0.13, -0.015, 0.2))};
+  const std::vector<Detection> box{f.candidate(f.truth[0])};
+  EXPECT_EQ(detections(flush), 1u);
+  s.max_flush_hidden_share = 0.2;
+  EXPECT_EQ(detections(flush), 0u);
+  EXPECT_EQ(detections(box), 1u);
+  s.min_reported_visibility = 0.15;
+  EXPECT_EQ(detections(box), 1u);
+  s.min_reported_visibility = 0.6;
+  EXPECT_EQ(detections(box), 0u);
+}
+
 TEST(HypothesisVerification, DeterministicAndEmptyInputs) {
   const Fixture f;
   std::vector<Detection> c{f.candidate(f.truth[0]), f.candidate(f.truth[1]), f.candidate(pose(-0.045, 0.0, 0.02, 0.4))};

@@ -51,6 +51,8 @@ struct VerificationFlags {
   bool resolve(bool method_default) const { return verify ? true : no_verification ? false : method_default; }
   /// The verification weight w to use, given a detector's default.
   double weight_or(double method_default) const { return weight >= 0.0 ? weight : method_default; }
+  double min_visibility = -1.0;  // --min-reported-visibility; < 0: each detector's default
+  double min_visibility_or(double method_default) const { return min_visibility >= 0.0 ? min_visibility : method_default; }
 };
 
 struct DetectOptions {
@@ -155,6 +157,7 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
   recognition::DetectResult r;
   bool verified = false;
   double weight = 0.0;  // verification weight w used
+  double min_visibility = 0.0;  // min_reported_visibility used
   double train_seconds = 0.0;
   nlohmann::json strategies = nlohmann::json::array();
   if (o.method == "grf" || o.method == "auto") {
@@ -201,6 +204,8 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
     s.num_threads = common.threads;
     verified = s.grf.verify_hypotheses = s.vector_pairs.verify_hypotheses = o.verification.resolve(s.grf.verify_hypotheses);
     weight = s.grf.verification_weight = s.vector_pairs.verification_weight = o.verification.weight_or(s.grf.verification_weight);
+    min_visibility = s.grf.min_reported_visibility = s.vector_pairs.min_reported_visibility =
+        o.verification.min_visibility_or(s.grf.min_reported_visibility);
     r = recognition::detect_with_strategy_switching(scene, sm, s);
   } else if (o.method == "ppf") {
     std::vector<recognition::PpfModel> ppf;
@@ -227,6 +232,7 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
     s.sensor_position = sensor;
     verified = s.verify_hypotheses = o.verification.resolve(s.verify_hypotheses);
     weight = s.verification_weight = o.verification.weight_or(s.verification_weight);
+    min_visibility = s.min_reported_visibility = o.verification.min_visibility_or(s.min_reported_visibility);
     s.parallel.num_threads = common.threads;
     r = recognition::detect_ppf(scene, ppf, s);
   } else {
@@ -252,6 +258,7 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
     s.sensor_position = sensor;
     verified = s.verify_hypotheses = o.verification.resolve(s.verify_hypotheses);
     weight = s.verification_weight = o.verification.weight_or(s.verification_weight);
+    min_visibility = s.min_reported_visibility = o.verification.min_visibility_or(s.min_reported_visibility);
     s.parallel.num_threads = common.threads;
     r = recognition::detect_vector_pairs(scene, vp, s);
   }
@@ -264,6 +271,7 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
                            {"method", o.method},
                            {"verification", verified},
                            {"verification_weight", weight},
+                           {"min_reported_visibility", min_visibility},
                            {"strategies", strategies},
                            {"sensor_position", {sensor.x(), sensor.y(), sensor.z()}},
                            {"detections", dets},
@@ -317,6 +325,7 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
   s.train.parallel.num_threads = common.threads;
   bool verified = false;
   double weight = 0.0;  // verification weight w used
+  double min_visibility = 0.0;  // min_reported_visibility used
   // PPF: one model per part type, trained once from the catalogue mesh (cached across scenes).
   auto callback_train_seconds = std::make_shared<double>(0.0);
   if (o.method == "ppf") {
@@ -324,6 +333,7 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
     ds.parallel.num_threads = common.threads;
     verified = ds.verify_hypotheses = o.verification.resolve(ds.verify_hypotheses);
     weight = ds.verification_weight = o.verification.weight_or(ds.verification_weight);
+    min_visibility = ds.min_reported_visibility = o.verification.min_visibility_or(ds.min_reported_visibility);
     recognition::PpfTrainSettings ts;
     ts.parallel.num_threads = common.threads;
     auto cache = std::make_shared<std::map<std::string, recognition::PpfModel>>();
@@ -349,6 +359,8 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
     ss.num_threads = common.threads;
     verified = ss.grf.verify_hypotheses = ss.vector_pairs.verify_hypotheses = o.verification.resolve(ss.grf.verify_hypotheses);
     weight = ss.grf.verification_weight = ss.vector_pairs.verification_weight = o.verification.weight_or(ss.grf.verification_weight);
+    min_visibility = ss.grf.min_reported_visibility = ss.vector_pairs.min_reported_visibility =
+        o.verification.min_visibility_or(ss.grf.min_reported_visibility);
     ss.vector_pairs.parallel.num_threads = common.threads;
     struct CachedModel {
       bool grf = false;
@@ -382,6 +394,7 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
   } else {
     verified = s.detect.verify_hypotheses = o.verification.resolve(s.detect.verify_hypotheses);
     weight = s.detect.verification_weight = o.verification.weight_or(s.detect.verification_weight);
+    min_visibility = s.detect.min_reported_visibility = o.verification.min_visibility_or(s.detect.min_reported_visibility);
   }
   auto r = recognition::evaluate_on_bins(s);
   r.train_seconds += *callback_train_seconds;
@@ -392,9 +405,11 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
                          {"found", ir.found}, {"error", finite_or_null(ir.error)}});
   for (const auto& dr : r.detection_records)
     detections.push_back({{"seed", dr.seed}, {"type", dr.type}, {"score", dr.score}, {"correct", dr.correct},
-                          {"error", finite_or_null(dr.error)}});
+                          {"error", finite_or_null(dr.error)}, {"visibility", dr.visibility},
+                          {"instance_visibility", dr.instance_visibility}});
   nlohmann::json out{{"scenes", o.scenes}, {"first_seed", o.first_seed}, {"preset", o.preset}, {"types", o.types},
-                     {"method", o.method}, {"verification", verified}, {"verification_weight", weight}, {"min_visibility", s.min_visibility},
+                     {"method", o.method}, {"verification", verified}, {"verification_weight", weight},
+                     {"min_reported_visibility", min_visibility}, {"min_visibility", s.min_visibility},
                      {"add_threshold", s.add_threshold}, {"instances", r.instances}, {"found", r.found},
                      {"recall", r.recall()}, {"detections", r.detections}, {"correct_detections", r.correct_detections},
                      {"precision", r.precision()}, {"seconds_per_scene_per_model", r.seconds_per_scene_per_model()},
@@ -445,6 +460,10 @@ void add_method_flags(CLI::App& cmd, std::string& method, VerificationFlags& v) 
   on->excludes(off);
   cmd.add_option("--verification-weight", v.weight,
                  "w of the verification cost: collisions w, scene consistency 1 - w (default: the detector's, 0.3)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--min-reported-visibility", v.min_visibility,
+                 "With verification: leave out detections showing less than this share of their model (default: the "
+                 "detector's, 0.15; 0 = report all)")
       ->check(CLI::Range(0.0, 1.0));
 }
 

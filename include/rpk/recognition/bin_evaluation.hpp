@@ -47,6 +47,8 @@ struct DetectionRecord {
   std::uint64_t seed = 0;
   std::string type;
   double score = 0.0;
+  double visibility = 0.0;  ///< the detector's estimate (Detection::visibility)
+  double instance_visibility = 0.0;  ///< ground-truth visibility of the instance of its type with the lowest error
   bool correct = false;   ///< claims an instance (any visibility) within the threshold that no better-scored detection claimed
   double error = std::numeric_limits<double>::infinity();  ///< best error / diameter over instances of the type
 };

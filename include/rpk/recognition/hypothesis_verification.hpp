@@ -44,6 +44,11 @@ struct HypothesisVerificationSettings {
   /// Bin floor as (n, d): n . p + d = 0, unit n toward the side the parts rest on; NaN = unknown (no test)
   Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
   double floor_penetration = 0.1;  ///< [fraction of the model diameter] deeper below the floor: rejected
+  /// Points of the bin structure (floor, walls, rims) left out of the scene, or null. They set the depth a
+  /// hypothesis is tested against (a part floating in front of the floor conflicts with it) but no part
+  /// explains them: a bracket with its legs swapped, reaching onto the floor beside the true part, gained
+  /// floor pixels no part can give. The range image spans them too.
+  const PointCloud* background = nullptr;
 };
 
 struct HypothesisVerificationResult {
@@ -51,6 +56,14 @@ struct HypothesisVerificationResult {
   std::vector<int> explained_pixels;   ///< per candidate: scene pixels it explains alone
   std::vector<int> conflict_pixels;    ///< per candidate: model pixels in front of the scene surface
   std::vector<int> visible_pixels;     ///< per candidate: model pixels not hidden behind the scene
+  /// per candidate: share of its model points on the measured scene surface (facing the sensor, at their
+  /// own pixel, within the depth tolerance): an estimate of the part's visibility as the simulator defines it
+  std::vector<double> visibility;
+  /// per candidate: model pixels hidden (more than twice the depth tolerance) behind a scene surface flush
+  /// with an explained pixel of the candidate within 3 pixels. A part's hidden side lies behind something
+  /// that continues its own visible face only when the face is not the part's: a hex nut matched onto the
+  /// face around a flange's bolt hole, its sides inside the flange.
+  std::vector<int> flush_hidden_pixels;
   std::vector<double> floor_depth;     ///< per candidate: [scene unit] deepest model point below the floor (0: none)
   int below_floor = 0;                 ///< candidates rejected for reaching below the floor
   int collisions = 0;                  ///< colliding candidate pairs found

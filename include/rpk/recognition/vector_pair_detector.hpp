@@ -68,6 +68,17 @@ struct DetectSettings {
   int max_planes = 8;               ///< RANSAC planes examined
   bool verify_hypotheses = true;    ///< choose the consistent, collision-free subset (hypothesis_verification.hpp)
   double verification_weight = 0.3; ///< w of the verification cost (collision vs scene consistency)
+  /// Verified detections that show less of their model than this (share of its points on the measured
+  /// surface, HypothesisVerificationResult::visibility) are not reported: a part that hidden cannot be
+  /// picked, and its pose rests on a few patches (30-part bins: 21 of 66 wrong detections, none of a part
+  /// above the evaluation's visibility 0.25). 0 = report all. Without verification there is no estimate.
+  double min_reported_visibility = 0.15;
+  /// Verified detections with more pixels hidden behind a surface flush with their own visible face
+  /// (HypothesisVerificationResult::flush_hidden_pixels) than this share of their explained pixels are not
+  /// reported. 30-part bins: 6 of 14 phantom hex nuts above 0.2, one true nut (visibility 0.23). Infinity = off.
+  /// Off here: with vector pairs alone on medium bins, 0.2 cost 1-3 visible parts in 60 bins (the joint
+  /// selection of strategy switching takes the GRF detector's setting).
+  double max_flush_hidden_share = std::numeric_limits<double>::infinity();
   /// Second look, with verification on: in a scene of more than second_look_parts parts' worth of the smallest
   /// model (scene points / model points on the scene's grid), the scene points within this x the diameter of
   /// a verified first-pass detection's surface are left out and the vector pairs run again on the rest. Its
@@ -94,7 +105,9 @@ struct Detection {
   double score = 0.0;          ///< supported / facing model points after ICP (Eq. 2.15-2.17)
   int support = 0;             ///< supported model points
   int votes = 0;               ///< pair matches in the winning cluster
-  double visibility = 0.0;     ///< estimate: fraction of the sensor-facing model points the scene confirms (= score)
+  /// estimate of the share of the part the sensor sees: with verification its model points on the measured
+  /// surface (HypothesisVerificationResult::visibility, as the simulator's ground truth counts); without, = score
+  double visibility = 0.0;
   double icp_rmse = 0.0;       ///< [scene unit]
   Isometry3d T_scene_model_initial = Isometry3d::Identity();  ///< cluster pose before ICP refinement
   int explained_pixels = 0;    ///< scene range-image pixels explained (hypothesis verification; 0 when off)

@@ -50,12 +50,18 @@ void select_detections(const PointCloud& scene, std::vector<Detection> candidate
     hv.seed = s.seed;
     hv.floor = s.floor;
     hv.floor_penetration = s.floor_penetration;
+    hv.background = s.background;
     const HypothesisVerificationResult v = verify_hypotheses(scene, candidates, clouds, hv);
     std::vector<Detection> kept;
     const std::vector<int> accepted = without_colliding(candidates, v.accepted, v.colliding);
     for (int i : accepted) {
+      // Not reported, after the collision rule (where they still rank): barely visible parts, and parts
+      // whose hidden side lies behind a surface flush with their visible face.
+      if (v.visibility[std::size_t(i)] < s.min_reported_visibility) continue;
+      if (double(v.flush_hidden_pixels[std::size_t(i)]) > s.max_flush_hidden_share * double(v.explained_pixels[std::size_t(i)])) continue;
       Detection d = candidates[std::size_t(i)];
       d.explained_pixels = v.explained_pixels[std::size_t(i)];
+      d.visibility = v.visibility[std::size_t(i)];
       kept.push_back(d);
     }
     result.candidates_verified = candidates.size();

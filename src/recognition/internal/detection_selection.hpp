@@ -23,9 +23,14 @@ struct SelectionSettings {
   std::uint64_t seed = 1;
   Vector3f sensor_position = Vector3f::Zero();
   double nms_distance = 0.4;  ///< [fraction of the smaller diameter] without verification only
+  double min_reported_visibility = 0.0;  ///< verified detections showing less of their model are not reported
+  /// verified detections with more flush-hidden pixels (HypothesisVerificationResult) than this share of
+  /// their explained pixels are not reported; infinity = no test
+  double max_flush_hidden_share = std::numeric_limits<double>::infinity();
   /// Bin floor (n, d), n toward the parts (BinStructureResult::floor); NaN = unknown: no floor test
   Eigen::Vector4f floor = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
   double floor_penetration = 0.1;  ///< [fraction of the model diameter] candidates deeper below the floor are dropped
+  const PointCloud* background = nullptr;  ///< bin structure left out of the scene (HypothesisVerificationSettings)
 };
 
 /// Of the accepted candidates (indices, ascending), those that collide with no better-ranked accepted one
@@ -66,6 +71,8 @@ SelectionSettings selection_settings(const DetectorSettings& s) {
   out.seed = s.seed;
   out.sensor_position = s.sensor_position;
   out.nms_distance = s.nms_distance;
+  out.min_reported_visibility = s.min_reported_visibility;
+  out.max_flush_hidden_share = s.max_flush_hidden_share;
   return out;
 }
 
