@@ -17,7 +17,9 @@
 namespace rpk::recognition {
 
 bool is_symmetric_part(const std::string& type) {
-  static const std::set<std::string> sym{"hex_nut", "thin_nut", "washer", "shaft", "stepped_shaft", "hex_bolt", "flange"};
+  // The pipe elbow: half a turn about the bisector of its bend swaps its two open ends
+  // (PoseError.PipeElbowHalfTurnIsASymmetry).
+  static const std::set<std::string> sym{"hex_nut", "thin_nut", "washer", "shaft", "stepped_shaft", "hex_bolt", "flange", "pipe_elbow"};
   return sym.count(type) > 0;
 }
 

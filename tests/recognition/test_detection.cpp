@@ -1,11 +1,13 @@
 // Ground-truth tests of vector-pair detection: a part at a known pose in a scanned scene, a small
 // simulated bin, and bad inputs (no object, mismatched units).
 #include <gtest/gtest.h>
+#include <numbers>
 #include "recognition/recognition_scenes.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/recognition/bin_evaluation.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
 #include "rpk/sim/bin_scene.hpp"
+#include "rpk/sim/mesh_tools.hpp"
 #include "rpk/sim/parts.hpp"
 #include "rpk/sim/primitives.hpp"
 #include "rpk/sim/raycast_scene.hpp"
@@ -238,6 +240,23 @@ TEST(PoseError, AddAndAddS) {
   b = Isometry3d(Eigen::AngleAxisd(0.785398163, Eigen::Vector3d::UnitZ()));  // symmetry of the octagon
   EXPECT_GT(add_error(m, a, b), 0.7);
   EXPECT_LT(adds_error(m, a, b), 1e-6);
+}
+
+// The pipe elbow turned half a turn about the bisector of its bend (in the bend plane) is itself again:
+// its two open ends swap. ADD counts that pose 0.47 D off, so the evaluation scores the elbow by ADD-S; the
+// L-bracket, whose legs differ, stays on ADD.
+TEST(PoseError, PipeElbowHalfTurnIsASymmetry) {
+  const sim::PipeElbowSettings es;
+  const PointCloud elbow = sim::sample_surface(sim::make_pipe_elbow(es), 3000, 4);
+  const double diameter = bounding_box(elbow).diagonal();
+  const Eigen::Vector3d bisector(std::cos(0.5 * es.bend_angle), std::sin(0.5 * es.bend_angle), 0.0);
+  const Isometry3d turned(Eigen::AngleAxisd(std::numbers::pi, bisector));
+  EXPECT_GT(add_error(elbow, Isometry3d::Identity(), turned), 0.3 * diameter);
+  EXPECT_LT(adds_error(elbow, Isometry3d::Identity(), turned), 0.02 * diameter);  // sampling: ~1 point spacing
+  const Isometry3d quarter(Eigen::AngleAxisd(0.5 * std::numbers::pi, bisector));  // not a symmetry
+  EXPECT_GT(adds_error(elbow, Isometry3d::Identity(), quarter), 0.05 * diameter);
+  EXPECT_TRUE(is_symmetric_part("pipe_elbow"));
+  EXPECT_FALSE(is_symmetric_part("l_bracket"));
 }
 
 }  // namespace

@@ -69,7 +69,8 @@ struct BinEvaluationResult {
   std::vector<DetectionRecord> detection_records;  ///< every detection
 };
 
-/// True for parts whose shape is (nearly) rotationally symmetric, evaluated with ADD-S.
+/// True for parts with a rotational symmetry (continuous or discrete: the flange's bolt holes, the pipe
+/// elbow's half turn), evaluated with ADD-S.
 bool is_symmetric_part(const std::string& type);
 
 BinEvaluationResult evaluate_on_bins(const BinEvaluationSettings& settings = {});
