@@ -251,11 +251,10 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
       };
       float u, v, z;
       if (!img.project(p, u, v, z)) continue;
-      {
-        int own;
-        float zo;
-        if (img.project(p, own, zo) && !img.background[std::size_t(own)] && std::abs(zo - img.depth[std::size_t(own)]) <= tol)
-          ++seen;
+      const int iu = int(std::floor(u)), iv = int(std::floor(v));
+      if (iu >= 0 && iv >= 0 && iu < img.width && iv < img.height) {
+        const std::size_t own = std::size_t(iv) * std::size_t(img.width) + std::size_t(iu);
+        if (!img.background[own] && std::abs(z - img.depth[own]) <= tol) ++seen;
       }
       const float r = splat * img.f / z;  // [pixel]
       if (r < 0.5f) {  // the point's own pixel

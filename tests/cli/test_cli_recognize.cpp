@@ -63,13 +63,18 @@ TEST(CliRecognize, TrainDetectFlangeAtKnownPose) {
   EXPECT_TRUE(std::filesystem::exists(dir / "colored.ply"));
   EXPECT_DOUBLE_EQ(j["verification_weight"].get<double>(), recognition::DetectSettings{}.verification_weight);
 
+  // Detection JSON of the same scene with one more option (name value), written to det_<tag>.json.
+  auto detect_with = [&](const std::string& option, const std::string& value, const std::string& tag) {
+    auto run = test::run_rpk({"recognize", "detect", "--model", (dir / "flange.rpkm").string(), (dir / "scene.ply").string(), "-o",
+                              (dir / ("det_" + tag + ".json")).string(), "--sensor", "0,0,0.45", option, value});
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    std::ifstream in(dir / ("det_" + tag + ".json"));
+    return nlohmann::json::parse(in);
+  };
+
   // --verification-weight reaches the verifier: at w = 1 scene consistency is worth nothing, so no
   // hypothesis lowers the cost and none is accepted; outside [0, 1] it is refused.
-  auto w1 = test::run_rpk({"recognize", "detect", "--model", (dir / "flange.rpkm").string(), (dir / "scene.ply").string(), "-o",
-                           (dir / "det_w1.json").string(), "--sensor", "0,0,0.45", "--verification-weight", "1"});
-  ASSERT_EQ(w1.exit_code, 0) << w1.err;
-  std::ifstream f1(dir / "det_w1.json");
-  const auto j1 = nlohmann::json::parse(f1);
+  const auto j1 = detect_with("--verification-weight", "1", "w1");
   EXPECT_EQ(j1["detections"].size(), 0u) << j1.dump();
   EXPECT_DOUBLE_EQ(j1["verification_weight"].get<double>(), 1.0);
   auto bad = test::run_rpk({"recognize", "detect", "--model", (dir / "flange.rpkm").string(), (dir / "scene.ply").string(), "-o",
@@ -84,11 +89,7 @@ TEST(CliRecognize, TrainDetectFlangeAtKnownPose) {
   const double shown = j["detections"][0]["visibility"].get<double>();
   EXPECT_GT(shown, 0.15);
   EXPECT_LT(shown, 0.6);
-  auto v9 = test::run_rpk({"recognize", "detect", "--model", (dir / "flange.rpkm").string(), (dir / "scene.ply").string(), "-o",
-                           (dir / "det_v9.json").string(), "--sensor", "0,0,0.45", "--min-reported-visibility", "0.9"});
-  ASSERT_EQ(v9.exit_code, 0) << v9.err;
-  std::ifstream f9(dir / "det_v9.json");
-  const auto j9 = nlohmann::json::parse(f9);
+  const auto j9 = detect_with("--min-reported-visibility", "0.9", "v9");
   EXPECT_EQ(j9["detections"].size(), 0u) << j9.dump();
   EXPECT_DOUBLE_EQ(j9["min_reported_visibility"].get<double>(), 0.9);
 }

@@ -90,11 +90,7 @@ struct GrfDetectSettings {
   double floor_penetration = 0.1;   ///< [fraction of the diameter] poses reaching deeper below the bin floor are dropped
   bool verify_hypotheses = true;    ///< choose the consistent, collision-free subset (hypothesis_verification.hpp)
   double verification_weight = 0.3; ///< w of the verification cost (collision vs scene consistency)
-  /// Verified detections that show less of their model than this (share of its points on the measured
-  /// surface, HypothesisVerificationResult::visibility) are not reported: a part that hidden cannot be
-  /// picked, and its pose rests on a few patches (30-part bins: 21 of 66 wrong detections, none of a part
-  /// above the evaluation's visibility 0.25). 0 = report all. Without verification there is no estimate.
-  double min_reported_visibility = 0.15;
+  double min_reported_visibility = 0.15;  ///< as DetectSettings::min_reported_visibility
   /// Verified detections with more pixels hidden behind a surface flush with their own visible face
   /// (HypothesisVerificationResult::flush_hidden_pixels) than this share of their explained pixels are not
   /// reported. Also the joint selection of strategy switching. 30-part bins: 6 of 14 phantom hex nuts above

@@ -93,15 +93,8 @@ struct PpfDetectSettings {
   /// default so the baseline stays Drost's method plus ICP and support scoring.
   bool verify_hypotheses = false;
   double verification_weight = 0.3; ///< w of the verification cost (collision vs scene consistency)
-  /// Verified detections that show less of their model than this (share of its points on the measured
-  /// surface, HypothesisVerificationResult::visibility) are not reported: a part that hidden cannot be
-  /// picked, and its pose rests on a few patches (30-part bins: 21 of 66 wrong detections, none of a part
-  /// above the evaluation's visibility 0.25). 0 = report all. Without verification there is no estimate.
-  double min_reported_visibility = 0.15;
-  /// Verified detections with more pixels hidden behind a surface flush with their own visible face
-  /// (HypothesisVerificationResult::flush_hidden_pixels) than this share of their explained pixels are not
-  /// reported. 30-part bins: 6 of 14 phantom hex nuts above 0.2, one true nut (visibility 0.23). Infinity = off.
-  /// Off here, as for the vector pairs alone.
+  double min_reported_visibility = 0.15;  ///< as DetectSettings::min_reported_visibility
+  /// as GrfDetectSettings::max_flush_hidden_share; off here, as for the vector pairs alone
   double max_flush_hidden_share = std::numeric_limits<double>::infinity();
   std::uint64_t seed = 1;           ///< RANSAC and annealing seed
   double unit_ratio_limit = 100.0;  ///< scene / model size ratio beyond this: InvalidArgument (units)
