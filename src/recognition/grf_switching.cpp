@@ -128,9 +128,10 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   internal::BinStructureSettings bss = internal::bin_structure_settings_from(structure_settings, float(s.grf.scene_voxel * dmin), dmax);
   bss.known_floor = parts.front().floor;
   const internal::BinStructureResult bin = internal::remove_bin_structure(grid, bss);
-  PointCloud cloud = grid, background;
-  if (bin.floor_plane >= 0 && bin.removed > 0) {
-    cloud = select(grid, bin.keep);
+  const bool has_structure = bin.floor_plane >= 0 && bin.removed > 0;
+  const PointCloud cloud = has_structure ? select(grid, bin.keep) : grid;
+  PointCloud background;
+  if (has_structure) {
     std::vector<std::size_t> structure;
     for (std::size_t i = 0, k = 0; i < grid.size(); ++i) {
       if (k < bin.keep.size() && bin.keep[k] == i) ++k;
@@ -142,10 +143,8 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   internal::SelectionSettings ss = internal::selection_settings(s.grf);
   ss.background = &background;
   // Every part verification accepts, however hidden, counts as explaining the scene where the detectors
-  // look again; only the final selection leaves out the barely visible (min_reported_visibility). Dropped
-  // early, they let the vector pairs put hex nuts on their visible patches.
-  ss.min_reported_visibility = 0.0;
-  ss.max_flush_hidden_share = std::numeric_limits<double>::infinity();
+  // look again; only the final selection applies the report filters. Dropped early, the barely visible
+  // parts let the vector pairs put hex nuts on their visible patches.
   ss.sensor_position = s.sensor_position;
   ss.floor_penetration = s.grf.floor_penetration;
   // The vector pairs look where the GRF detections that verification accepts on their own leave the scene
@@ -154,12 +153,14 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   PointCloud unexplained;
   if (s.explained_gate > 0.0 && !parts.front().detections.empty()) {
     DetectResult grf_only;
+    std::vector<Detection> grf_hidden;
     ss.floor = parts.front().floor;
-    internal::select_detections(cloud, parts.front().detections, selection, ss, grf_only);
+    internal::select_detections(cloud, parts.front().detections, selection, ss, grf_only, &grf_hidden);
     parts.front().verification_seconds += grf_only.verification_seconds;
     internal::ExplainingModels grf_models;
     grf_models.add(models.grf);
-    unexplained = internal::without_explained_points(remove_non_finite(scene), grf_only.detections, grf_models, s.explained_gate);
+    unexplained = internal::without_explained_points(remove_non_finite(scene), internal::all_accepted(grf_only, grf_hidden), grf_models,
+                                                     s.explained_gate);
     if (unexplained.size() >= 10) vp_scene = &unexplained;
   }
   parts.push_back(detect_vector_pairs(*vp_scene, models.vector_pairs, v));
@@ -178,23 +179,22 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   out.detections.clear();
   out.pick_order.clear();
   const DetectSettings& look = s.vector_pairs;
-  internal::SelectionSettings final_ss = ss;
-  final_ss.min_reported_visibility = s.grf.min_reported_visibility;
-  final_ss.max_flush_hidden_share = s.grf.max_flush_hidden_share;
   if (!(look.second_look_gate > 0.0)) {
-    internal::select_detections(cloud, std::move(merged.detections), selection, final_ss, out);
+    internal::select_detections(cloud, std::move(merged.detections), selection, ss, out);
   } else {
     // Second look (DetectSettings::second_look_gate): both detectors again on the scene without what the
     // jointly verified detections explain; their candidates need second_look_support x their model's points
     // supported, and one more joint verification chooses among all.
     std::vector<Detection> all = merged.detections;
-    internal::select_detections(cloud, std::move(merged.detections), selection, ss, out);
+    std::vector<Detection> hidden;
+    internal::select_detections(cloud, std::move(merged.detections), selection, ss, out, &hidden);
     internal::ExplainingModels all_models;
     all_models.add(models.grf);
     all_models.add(models.vector_pairs);
-    const PointCloud rest = out.detections.empty() ? PointCloud{}
-                                                   : internal::without_explained_points(remove_non_finite(scene), out.detections,
-                                                                                        all_models, look.second_look_gate);
+    const std::vector<Detection> explaining = internal::all_accepted(out, hidden);
+    const PointCloud rest = explaining.empty() ? PointCloud{}
+                                               : internal::without_explained_points(remove_non_finite(scene), explaining, all_models,
+                                                                                    look.second_look_gate);
     if (rest.size() >= 10) {
       auto add_supported = [&](const DetectResult& r, int offset) {
         internal::append_well_supported(r.detections, offset, all_models, look.second_look_support, all);
@@ -206,7 +206,7 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
       out.detections.clear();
       out.pick_order.clear();
       const double first_verification = out.verification_seconds;
-      internal::select_detections(cloud, std::move(all), selection, final_ss, out);
+      internal::select_detections(cloud, std::move(all), selection, ss, out);
       out.verification_seconds += first_verification;
     }
   }

@@ -326,16 +326,15 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
   // A second look (DetectSettings::second_look_gate) where the scene holds many parts: the vector pairs
   // again on the scene without what the verified first-pass detections explain.
   if (!first.candidates.empty() && most_parts_worth > s.second_look_parts) {
-    DetectResult accepted;
-    internal::SelectionSettings all_accepted = ss;  // however hidden, they explain the scene (grf_switching.cpp)
-    all_accepted.min_reported_visibility = 0.0;
-    all_accepted.max_flush_hidden_share = std::numeric_limits<double>::infinity();
-    internal::select_detections(first.scene, first.candidates, selection, all_accepted, accepted);
+    DetectResult first_pass;
+    std::vector<Detection> hidden;
+    internal::select_detections(first.scene, first.candidates, selection, ss, first_pass, &hidden);
+    const std::vector<Detection> accepted = internal::all_accepted(first_pass, hidden);
     internal::ExplainingModels explaining;
     explaining.add(models);
-    const PointCloud rest = internal::without_explained_points(remove_non_finite(scene_in), accepted.detections, explaining, s.second_look_gate);
-    result.verification_seconds += accepted.verification_seconds;
-    if (rest.size() >= 10 && !accepted.detections.empty()) {
+    const PointCloud rest = internal::without_explained_points(remove_non_finite(scene_in), accepted, explaining, s.second_look_gate);
+    result.verification_seconds += first_pass.verification_seconds;
+    if (rest.size() >= 10 && !accepted.empty()) {
       DetectSettings again = s;
       if (!again.floor.allFinite()) again.floor = result.floor;
       MatchingPass second;

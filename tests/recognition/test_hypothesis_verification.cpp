@@ -178,6 +178,13 @@ TEST(HypothesisVerification, FlushOrBarelyVisiblePartsAreNotReported) {
   EXPECT_EQ(detections(box), 1u);
   s.min_reported_visibility = 0.6;
   EXPECT_EQ(detections(box), 0u);
+  // Left out of the report, it is still accepted: where a detector looks again it explains the scene.
+  DetectResult r;
+  std::vector<Detection> unreported;
+  internal::select_detections(f.scene, box, models, s, r, &unreported);
+  EXPECT_TRUE(r.detections.empty());
+  ASSERT_EQ(unreported.size(), 1u);
+  EXPECT_EQ(internal::all_accepted(r, unreported).size(), 1u);
 }
 
 TEST(HypothesisVerification, DeterministicAndEmptyInputs) {

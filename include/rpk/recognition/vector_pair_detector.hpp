@@ -73,8 +73,8 @@ struct DetectSettings {
   /// picked, and its pose rests on a few patches (30-part bins: 21 of 66 wrong detections, none of a part
   /// above the evaluation's visibility 0.25). 0 = report all. Without verification there is no estimate.
   double min_reported_visibility = 0.15;
-  /// As GrfDetectSettings::max_flush_hidden_share. Off here: with vector pairs alone on medium bins, 0.2 cost 1-3 visible parts in 60 bins (the joint
-  /// selection of strategy switching takes the GRF detector's setting).
+  /// As GrfDetectSettings::max_flush_hidden_share. Off here: with vector pairs alone on medium bins, 0.2 cost
+  /// 1-3 visible parts in 60 bins (the joint selection of strategy switching takes the GRF detector's setting).
   double max_flush_hidden_share = std::numeric_limits<double>::infinity();
   /// Second look, with verification on: in a scene of more than second_look_parts parts' worth of the smallest
   /// model (scene points / model points on the scene's grid), the scene points within this x the diameter of

@@ -34,7 +34,7 @@ std::vector<int> without_colliding(const std::vector<Detection>& candidates, con
 }
 
 void select_detections(const PointCloud& scene, std::vector<Detection> candidates, const std::vector<SelectionModel>& models,
-                       const SelectionSettings& s, DetectResult& result) {
+                       const SelectionSettings& s, DetectResult& result, std::vector<Detection>* unreported) {
   // Physically impossible poses first, so they neither win the NMS below nor enter verification.
   if (s.floor.allFinite())
     std::erase_if(candidates, [&](const Detection& d) {
@@ -55,14 +55,15 @@ void select_detections(const PointCloud& scene, std::vector<Detection> candidate
     std::vector<Detection> kept;
     const std::vector<int> accepted = without_colliding(candidates, v.accepted, v.colliding);
     for (int i : accepted) {
-      // Not reported, after the collision rule (where they still rank): barely visible parts, and parts
-      // whose hidden side lies behind a surface flush with their visible face.
-      if (v.visibility[std::size_t(i)] < s.min_reported_visibility) continue;
-      if (double(v.flush_hidden_pixels[std::size_t(i)]) > s.max_flush_hidden_share * double(v.explained_pixels[std::size_t(i)])) continue;
       Detection d = candidates[std::size_t(i)];
       d.explained_pixels = v.explained_pixels[std::size_t(i)];
       d.visibility = v.visibility[std::size_t(i)];
-      kept.push_back(d);
+      // Not reported, after the collision rule (where they still rank): barely visible parts, and parts
+      // whose hidden side lies behind a surface flush with their visible face.
+      const bool reported = d.visibility >= s.min_reported_visibility &&
+                            double(v.flush_hidden_pixels[std::size_t(i)]) <= s.max_flush_hidden_share * double(d.explained_pixels);
+      if (reported) kept.push_back(d);
+      else if (unreported) unreported->push_back(d);
     }
     result.candidates_verified = candidates.size();
     result.verification_seconds = v.seconds;
@@ -102,6 +103,12 @@ void select_detections(const PointCloud& scene, std::vector<Detection> candidate
     if (std::abs(da.visibility - db.visibility) > 0.05) return da.visibility > db.visibility;
     return (centre(da) - sensor).norm() < (centre(db) - sensor).norm();
   });
+}
+
+std::vector<Detection> all_accepted(const DetectResult& result, const std::vector<Detection>& unreported) {
+  std::vector<Detection> out = result.detections;
+  out.insert(out.end(), unreported.begin(), unreported.end());
+  return out;
 }
 
 void set_result_message(DetectResult& result, const char* no_match, const char* no_support) {

@@ -42,9 +42,14 @@ std::vector<int> without_colliding(const std::vector<Detection>& candidates, con
                                    const std::vector<std::pair<int, int>>& colliding);
 
 /// Fills result.detections, result.pick_order and (when verifying) candidates_verified and
-/// verification_seconds. `scene` has normals toward the sensor.
+/// verification_seconds. `scene` has normals toward the sensor. Accepted detections that the report filters
+/// (min_reported_visibility, max_flush_hidden_share) leave out go to `unreported` when given: where a
+/// detector looks again, every accepted part, however hidden, explains the scene.
 void select_detections(const PointCloud& scene, std::vector<Detection> candidates, const std::vector<SelectionModel>& models,
-                       const SelectionSettings& settings, DetectResult& result);
+                       const SelectionSettings& settings, DetectResult& result, std::vector<Detection>* unreported = nullptr);
+
+/// result.detections followed by `unreported`: every detection verification accepted.
+std::vector<Detection> all_accepted(const DetectResult& result, const std::vector<Detection>& unreported);
 
 /// result.message once selection is done: the detection count, or why there is none (`no_match` when no
 /// scene feature matched any model, `no_support` when no hypothesis passed the score).
