@@ -12,6 +12,7 @@ rpk_add_module(recognition
     internal/hypothesis_refinement.cpp
     internal/detection_selection.cpp
     internal/explained_points.cpp
+    internal/rotation_symmetry.cpp
     hypothesis_verification.cpp
     bin_evaluation.cpp
     ppf_feature.cpp

@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <unordered_map>
 #include "rpk/core/error.hpp"
@@ -47,6 +48,11 @@ struct RangeImage {
     if (iu < 0 || iv < 0 || iu >= width || iv >= height) return false;
     pixel = iv * width + iu;
     return true;
+  }
+  // The scene point at the centre of pixel `px`, depth z.
+  Vector3f unproject(int px, float z) const {
+    const float u = float(px % width) + 0.5f, v = float(px / width) + 0.5f;
+    return origin + R_sensor_scene.transpose() * Vector3f((u - cx) / f * z, (v - cy) / f * z, z);
   }
   // Continuous image coordinates and depth; false behind the sensor.
   bool project(const Vector3f& p, float& u, float& v, float& z) const {
@@ -225,13 +231,20 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
   std::vector<Sphere> outer(n);
   std::vector<std::vector<Sphere>> spheres_model(model_clouds.size());
   std::vector<float> splat_model(model_clouds.size(), 0.0f);  // [scene unit] disk radius of each model point
+  std::vector<float> spacing_model(model_clouds.size(), 0.0f);  // [scene unit] median point spacing of each model
   std::vector<char> have_spheres(model_clouds.size(), 0);
+  std::vector<std::unique_ptr<KdTree>> model_trees(model_clouds.size());
+  auto model_tree = [&](std::size_t mi) -> const KdTree& {
+    if (!model_trees[mi]) model_trees[mi] = std::make_unique<KdTree>(model_clouds[mi].positions);
+    return *model_trees[mi];
+  };
   for (std::size_t i = 0; i < n; ++i) {
     const auto& d = cands[i];
     const auto& m = model_clouds[std::size_t(d.model_index)];
     if (!have_spheres[std::size_t(d.model_index)]) {
       spheres_model[std::size_t(d.model_index)] = inner_spheres(m, s.inner_spheres);
-      if (s.splat_radius > 0.0) splat_model[std::size_t(d.model_index)] = float(s.splat_radius) * median_spacing(m);
+      spacing_model[std::size_t(d.model_index)] = median_spacing(m);
+      if (s.splat_radius > 0.0) splat_model[std::size_t(d.model_index)] = float(s.splat_radius) * spacing_model[std::size_t(d.model_index)];
       have_spheres[std::size_t(d.model_index)] = 1;
     }
     const float splat = splat_model[std::size_t(d.model_index)];
@@ -289,7 +302,9 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
     }
     std::sort(explained[i].begin(), explained[i].end());
     out.explained_pixels[i] = int(explained[i].size());
-    // Hidden pixels behind a surface flush with one of this hypothesis's explained pixels nearby.
+    // Hidden pixels behind a surface flush with one of this hypothesis's explained pixels nearby, unless
+    // that surface is the model's own (the far wall of a pipe elbow seen past its near wall's edge).
+    const KdTree& own_surface = model_tree(std::size_t(d.model_index));
     for (const auto& [px, z] : zbuf) {
       const float ds = img.depth[std::size_t(px)];
       if (!std::isfinite(ds) || !(z > ds + 2.0f * tol)) continue;
@@ -300,6 +315,12 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
           const int q = qv * img.width + qu;
           flush = std::abs(img.depth[std::size_t(q)] - ds) < tol && std::binary_search(explained[i].begin(), explained[i].end(), q);
         }
+      if (flush) {
+        Neighbor nb;
+        const Vector3f on_scene = R.transpose() * (img.unproject(px, ds) - t);
+        const float gate = float(s.own_surface_gate) * spacing_model[std::size_t(d.model_index)];
+        if (own_surface.nearest(on_scene, nb) && std::sqrt(nb.squared_distance) < gate) flush = false;
+      }
       out.flush_hidden_pixels[i] += flush;
     }
   }

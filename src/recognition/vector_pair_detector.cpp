@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <tuple>
 #include <unordered_map>
 #include "internal/scene_preparation.hpp"
@@ -17,6 +18,7 @@
 #include "internal/pair_frame.hpp"
 #include "internal/pose_clustering.hpp"
 #include "internal/pose_cluster_parts.hpp"
+#include "internal/rotation_symmetry.hpp"
 #include "internal/sphere_shell.hpp"
 #include "internal/strided_indices.hpp"
 #include "rpk/core/error.hpp"
@@ -247,6 +249,12 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
       for (int dx = -1; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy)
           for (int dz = -1; dz <= 1; ++dz) keep_cell[{ranked[k].second.x + dx, ranked[k].second.y + dy, ranked[k].second.z + dz}] = 1;
+    // A solid of revolution: each vote turned about the axis to one canonical pose of its family, so that one
+    // part's votes form one cluster (DetectSettings::symmetry_tolerance).
+    std::optional<internal::SymmetryAxis> axis =
+        s.symmetry_tolerance > 0.0 ? internal::rotation_symmetry_axis(m.cloud, float(s.symmetry_tolerance * m.diameter)) : std::nullopt;
+    if (axis) axis->point -= c_model;  // votes are poses of the centroid frame
+    const Eigen::Vector3d sensor = s.sensor_position.cast<double>();
     std::vector<internal::PoseVote> votes;
     for (const auto& v : per_ref)
       for (const auto& x : v)
@@ -254,6 +262,7 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
           Isometry3d T = Isometry3d::Identity();
           T.linear() = x.q.cast<double>().normalized().toRotationMatrix();
           T.translation() = x.t.cast<double>();
+          if (axis) T = internal::canonical_symmetric_pose(T, *axis, sensor - T.translation());
           votes.push_back({T, x.weight});
         }
     per_ref.clear();

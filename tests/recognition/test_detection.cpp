@@ -183,6 +183,29 @@ TEST(VectorPairDetection, PartsOnAlmostHiddenNeighboursNeedTheirShareOfSupport) 
   EXPECT_GT(loose.detections, loose.correct_detections) << loose.per_scene.front();
 }
 
+// Medium bin, seed 3, shafts only (15 parts, all visible), vector pairs alone. A shaft's pair votes spread
+// around its axis, and rotation clustering split each shaft's votes into weak clusters (13 of 15 found under
+// --method auto, where the shaft is matched by vector pairs too). Votes turned to one canonical pose of each
+// symmetric family (DetectSettings::symmetry_tolerance): all 15.
+TEST(VectorPairDetection, VotesOfASolidOfRevolutionGatherInOneCluster) {
+  auto shafts = [](const DetectSettings& detect) {
+    BinEvaluationSettings s;
+    s.detect = detect;
+    s.preset = "medium";
+    s.scenes = 1;
+    s.part_types = {"shaft"};
+    s.first_seed = 3;
+    return evaluate_on_bins(s);
+  };
+  const auto r = shafts({});
+  ASSERT_EQ(r.instances, 15) << r.per_scene.front();
+  expect_every_part_found_and_none_wrong(r);
+  DetectSettings spread;
+  spread.symmetry_tolerance = 0.0;
+  const auto off = shafts(spread);
+  EXPECT_LT(off.found, r.found) << off.per_scene.front();
+}
+
 // The evaluation takes any detector: one that reports every instance at its true pose scores 1 / 1,
 // one that reports nothing scores recall 0. A second detection of a part already found is a false
 // positive, however close its pose.

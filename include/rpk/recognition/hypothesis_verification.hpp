@@ -37,6 +37,13 @@ struct HypothesisVerificationSettings {
   /// holes but for the diagonals and spills least over the silhouette (30-part bins: 0.4 / 0.5 / 0.6 / 0.75
   /// gave 76 / 67 / 73 / 75 wrong detections; with 0, duplicates of one part went through verification).
   double splat_radius = 0.5;
+  /// [model point spacings] a hidden pixel whose scene surface lies this close to the candidate's own model
+  /// is hidden by the part itself, not by a surface flush with its face (flush_hidden_pixels). Through the
+  /// gaps between the splats of a pipe elbow's outer wall and past its grazing sides, its inner wall showed
+  /// hidden behind the outer wall: 0.44 of a true pipe's explained pixels, and every pipe went unreported in
+  /// medium bins of the whole catalogue. A box sunk flush into the floor keeps most of its sides flush-hidden:
+  /// only the pixels next to its top edge lie that close to it.
+  double own_surface_gate = 1.5;
   int inner_spheres = 48;         ///< spheres approximating each model's solid
   int annealing_iterations = 2000;  ///< simulated-annealing toggles after the greedy start (0 = greedy only)
   double initial_temperature = 0.05;  ///< as a fraction of the mean visible pixels per hypothesis
@@ -63,6 +70,8 @@ struct HypothesisVerificationResult {
   /// with an explained pixel of the candidate within 3 pixels. A part's hidden side lies behind something
   /// that continues its own visible face only when the face is not the part's: a hex nut matched onto the
   /// face around a flange's bolt hole, its sides inside the flange.
+  /// Not counted: pixels where the surface in front lies on the candidate's own model (within
+  /// HypothesisVerificationSettings::own_surface_gate): a hollow part's inner wall behind its outer wall.
   std::vector<int> flush_hidden_pixels;
   std::vector<double> floor_depth;     ///< per candidate: [scene unit] deepest model point below the floor (0: none)
   int below_floor = 0;                 ///< candidates rejected for reaching below the floor

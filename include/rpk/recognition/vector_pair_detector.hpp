@@ -37,6 +37,10 @@ struct DetectSettings {
   /// lying flat between the others never reached clustering (vector pairs alone, medium bins: 81 of 109).
   int voting_cells = 40;
   double rotation_cluster = 0.35;   ///< [rad] rotation clustering radius
+  /// [fraction of the diameter] a model whose cloud, turned about a principal axis, stays within this of
+  /// itself is a solid of revolution (internal/rotation_symmetry.hpp): its votes are turned about the axis
+  /// to one canonical pose before clustering. 0 = off.
+  double symmetry_tolerance = 0.03;
   int max_hypotheses = 25;          ///< clusters verified per model, at least ...
   /// ... this x (scene points / model points) (both on the scene's voxel grid: how many parts' worth of
   /// surface the scene holds), at most 4 x max_hypotheses. A bin of 15 parts needs more clusters per model
