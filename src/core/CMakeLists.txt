@@ -9,5 +9,6 @@ rpk_add_module(core
     triangle_mesh.cpp
     trajectory.cpp
     umeyama.cpp
+    principal_axes.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS TBB::tbb)

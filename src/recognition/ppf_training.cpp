@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <Eigen/Eigenvalues>
 #include "rpk/core/error.hpp"
+#include "rpk/core/principal_axes.hpp"
 #include "rpk/features/normals.hpp"
 #include "rpk/features/voxel_downsample.hpp"
 #include "rpk/recognition/ppf_detector.hpp"
@@ -27,16 +27,7 @@ void check_shape(const PointCloud& c, const std::string& name, const PpfTrainSet
   if (c.size() < std::size_t(std::max(s.min_points, 3)))
     throw InvalidArgument("train_ppf_model: model '" + name + "' has too few points (" + std::to_string(c.size()) +
                           ", need >= " + std::to_string(s.min_points) + ")");
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : c.positions) mean += p.cast<double>();
-  mean /= double(c.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : c.positions) {
-    const Eigen::Vector3d d = p.cast<double>() - mean;
-    cov += d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov / double(c.size()));
-  const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(0.0);  // ascending
+  const Eigen::Vector3d ev = principal_axes(c).variances;  // ascending
   const double thickness = ev(2) > 0.0 ? std::sqrt(ev(0) / ev(2)) : 0.0;
   if (thickness < s.flatness_limit)
     throw InvalidArgument("train_ppf_model: model '" + name + "' is degenerate (flat: thickness ratio " +

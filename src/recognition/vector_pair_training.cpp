@@ -8,9 +8,9 @@
 #include <map>
 #include <numeric>
 #include <unordered_map>
-#include <Eigen/Eigenvalues>
 #include "internal/sphere_shell.hpp"
 #include "rpk/core/error.hpp"
+#include "rpk/core/principal_axes.hpp"
 #include "rpk/features/normals.hpp"
 #include "rpk/features/voxel_downsample.hpp"
 #include "rpk/recognition/vector_pair_model.hpp"
@@ -66,15 +66,9 @@ VectorPairModel train_impl(PointCloud cloud, const TriangleMesh* mesh, const std
   if (!(diameter > 0)) throw InvalidArgument("model '" + name + "': zero extent");
 
   // Degenerate (flat) model: vector pairs on a plane all share one descriptor.
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : cloud.positions) mean += p.cast<double>();
-  mean /= double(cloud.size());
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const auto& p : cloud.positions) {
-    const Eigen::Vector3d d = p.cast<double>() - mean;
-    C += d * d.transpose();
-  }
-  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvalues();
+  const PrincipalAxes shape = principal_axes(cloud);
+  const Eigen::Vector3d& mean = shape.mean;
+  const Eigen::Vector3d& ev = shape.variances;
   const double flatness = std::sqrt(std::max(0.0, ev(0)) / std::max(ev(2), 1e-300));
   if (flatness < s.flatness_limit)
     throw InvalidArgument("model '" + name + "': degenerate (flat, thickness/size ratio " + std::to_string(flatness) +

@@ -6,7 +6,7 @@
 
 namespace rpk::recognition::test_scenes {
 
-PointCloud scan_scene(const TriangleMesh* part, const Isometry3d& T_scene_part) {
+PointCloud scan_scene(const TriangleMesh* part, const Isometry3d& T_scene_part, const PinholeCamera& camera) {
   sim::RaycastScene rc;
   sim::SceneObject fo;
   fo.T_scene_model = Isometry3d::Identity();
@@ -22,7 +22,7 @@ PointCloud scan_scene(const TriangleMesh* part, const Isometry3d& T_scene_part) 
   T_scene_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
   T_scene_camera.translation() = kSensor;
   sim::StructuredLightSettings ss;
-  ss.camera = PinholeCamera{.width = 320, .height = 240, .fx = 300.0, .fy = 300.0, .cx = 159.5, .cy = 119.5};
+  ss.camera = camera;
   return sim::scan_structured_light(rc, T_scene_camera, ss).cloud;
 }
 

@@ -158,37 +158,31 @@ TEST(HypothesisVerification, FlushPartIsSeenAndFloorAsBackgroundExplainsNothing)
   EXPECT_NEAR(b.explained_pixels[0], r.explained_pixels[0], r.explained_pixels[0] / 20);
 }
 
-// A pipe elbow lying on the floor, its model as sparse as a trained one (1.6 mm points on 1.2 mm pixels):
+// A pipe elbow lying on the floor, its model as sparse as a trained one (1.6 mm points on 0.9 mm pixels):
 // through the gaps between the outer wall's splats and past its grazing sides its inner wall shows, hidden
 // behind the outer wall. That surface is the pipe's own, not one flush with a face of a part sunk inside
-// another: not counted (before, 0.44 of a true pipe's explained pixels, and every pipe was left out).
+// another: not counted (own_surface_gate; without it, in medium bins, 0.44 of a true pipe's explained pixels
+// were flush-hidden and every pipe was left out).
 TEST(HypothesisVerification, PipeHiddenBehindItsOwnWallIsNotFlush) {
   const TriangleMesh pipe = sim::make_pipe_elbow();
   const Isometry3d truth = pose(-0.02, -0.02, 0.014, 0.4);
-  sim::RaycastScene rc;
-  sim::SceneObject floor;
-  floor.T_scene_model = pose(0, 0, -0.005, 0);
-  rc.add(sim::make_box({0.4, 0.4, 0.01}), floor);
-  sim::SceneObject o;
-  o.instance_id = 1;
-  o.T_scene_model = truth;
-  rc.add(pipe, o);
-  Isometry3d T_scene_camera = Isometry3d::Identity();
-  T_scene_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
-  T_scene_camera.translation() = kSensor;
-  sim::StructuredLightSettings ss;
-  ss.camera = PinholeCamera{.width = 640, .height = 480, .fx = 600.0, .fy = 600.0, .cx = 319.5, .cy = 239.5};
-  const PointCloud scene = sim::scan_structured_light(rc, T_scene_camera, ss).cloud;
+  const PointCloud scene = test_scenes::scan_scene(
+      &pipe, truth, PinholeCamera{.width = 640, .height = 480, .fx = 600.0, .fy = 600.0, .cx = 319.5, .cy = 239.5});
   VoxelDownsampleSettings grid;
   grid.voxel_size = 0.0016f;
   const PointCloud model = voxel_downsample(sim::sample_surface(pipe, 20000, 5), grid).cloud;
   Detection d;
   d.model = "pipe_elbow";
   d.T_scene_model = truth;
-  const auto r = verify_hypotheses(scene, {d}, {model}, settings());
+  auto hv = settings();
+  hv.sensor_position = test_scenes::kSensor.cast<float>();
+  const auto r = verify_hypotheses(scene, {d}, {model}, hv);
   ASSERT_EQ(r.accepted, (std::vector<int>{0}));
   EXPECT_GT(r.explained_pixels[0], 300);
   EXPECT_LT(r.flush_hidden_pixels[0], r.explained_pixels[0] / 20);
+  hv.own_surface_gate = 0.0;
+  const auto any = verify_hypotheses(scene, {d}, {model}, hv);
+  EXPECT_GT(any.flush_hidden_pixels[0], any.explained_pixels[0] / 5);
 }
 
 // Selection reports neither a part flush with the surface around it nor one showing too little of itself.

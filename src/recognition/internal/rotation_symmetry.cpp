@@ -2,25 +2,18 @@
 #include "rotation_symmetry.hpp"
 
 #include <cmath>
-#include <Eigen/Eigenvalues>
+#include "rpk/core/principal_axes.hpp"
 #include "rpk/search/kd_tree.hpp"
 
 namespace rpk::recognition::internal {
 
 std::optional<SymmetryAxis> rotation_symmetry_axis(const PointCloud& model, float tolerance) {
   if (model.size() < 10 || !(tolerance > 0.0f)) return std::nullopt;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& p : model.positions) c += p.cast<double>();
-  c /= double(model.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : model.positions) {
-    const Eigen::Vector3d d = p.cast<double>() - c;
-    cov += d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const PrincipalAxes principal = principal_axes(model);
+  const Eigen::Vector3d& c = principal.mean;
   const KdTree tree(model.positions);
   for (int k = 0; k < 3; ++k) {
-    const Eigen::Vector3d axis = eig.eigenvectors().col(k).normalized();
+    const Eigen::Vector3d axis = principal.axes.col(k).normalized();
     bool invariant = true;
     for (double angle : {0.41, 1.3, 2.2}) {
       const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
