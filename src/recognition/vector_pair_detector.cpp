@@ -85,10 +85,22 @@ struct MatchingPass {
   std::vector<Detection> candidates;
 };
 
-// One matching pass. With `pass`, the candidates and the scene go there unselected; else they are selected
-// (verification, NMS, pick list) into the result.
+// Each model's axis of revolution (DetectSettings::symmetry_tolerance), through the origin of its centroid
+// frame's coordinates (the frame votes are poses of); none when it has none or the test is off.
+std::vector<std::optional<internal::SymmetryAxis>> symmetry_axes(const std::vector<VectorPairModel>& models, const DetectSettings& s) {
+  std::vector<std::optional<internal::SymmetryAxis>> out;
+  for (const auto& m : models) {
+    out.push_back(s.symmetry_tolerance > 0.0 ? internal::rotation_symmetry_axis(m.cloud, float(s.symmetry_tolerance * m.diameter))
+                                             : std::nullopt);
+    if (out.back()) out.back()->point -= m.centroid.cast<double>();
+  }
+  return out;
+}
+
+// One matching pass (`axes`: symmetry_axes of the models). With `pass`, the candidates and the scene go there
+// unselected; else they are selected (verification, NMS, pick list) into the result.
 DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPairModel>& models, const DetectSettings& s,
-                         MatchingPass* pass) {
+                         const std::vector<std::optional<internal::SymmetryAxis>>& axes, MatchingPass* pass) {
   Timer timer;
   if (models.empty()) throw InvalidArgument("detect: no models given");
   const PointCloud finite = remove_non_finite(scene_in);
@@ -251,9 +263,7 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
           for (int dz = -1; dz <= 1; ++dz) keep_cell[{ranked[k].second.x + dx, ranked[k].second.y + dy, ranked[k].second.z + dz}] = 1;
     // A solid of revolution: each vote turned about the axis to one canonical pose of its family, so that one
     // part's votes form one cluster (DetectSettings::symmetry_tolerance).
-    std::optional<internal::SymmetryAxis> axis =
-        s.symmetry_tolerance > 0.0 ? internal::rotation_symmetry_axis(m.cloud, float(s.symmetry_tolerance * m.diameter)) : std::nullopt;
-    if (axis) axis->point -= c_model;  // votes are poses of the centroid frame
+    const std::optional<internal::SymmetryAxis>& axis = axes[mi];
     const Eigen::Vector3d sensor = s.sensor_position.cast<double>();
     std::vector<internal::PoseVote> votes;
     for (const auto& v : per_ref)
@@ -323,10 +333,11 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
 
 DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<VectorPairModel>& models,
                                  const DetectSettings& s) {
-  if (!s.verify_hypotheses || !(s.second_look_gate > 0.0)) return detect_once(scene_in, models, s, nullptr);
+  const auto axes = symmetry_axes(models, s);
+  if (!s.verify_hypotheses || !(s.second_look_gate > 0.0)) return detect_once(scene_in, models, s, axes, nullptr);
   Timer timer;
   MatchingPass first;
-  DetectResult result = detect_once(scene_in, models, s, &first);
+  DetectResult result = detect_once(scene_in, models, s, axes, &first);
   if (first.scene.size() < 10) return result;  // too few points after downsampling: the message says so
   const std::vector<internal::SelectionModel> selection = internal::selection_models(models);
   const internal::SelectionSettings ss = internal::selection_settings(s);
@@ -347,7 +358,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
       DetectSettings again = s;
       if (!again.floor.allFinite()) again.floor = result.floor;
       MatchingPass second;
-      const DetectResult r = detect_once(rest, models, again, &second);
+      const DetectResult r = detect_once(rest, models, again, axes, &second);
       internal::append_well_supported(second.candidates, 0, explaining, s.second_look_support, first.candidates);
       internal::add_search_counters(result, r);
     }
