@@ -66,9 +66,8 @@ struct RangeImage {
 };
 
 // Median distance from a point to its nearest other point, over about 300 evenly strided points.
-float median_spacing(const PointCloud& cloud) {
+float median_spacing(const PointCloud& cloud, const KdTree& tree) {
   if (cloud.size() < 2) return 0.0f;
-  const KdTree tree(cloud.positions);
   std::vector<float> nn;
   for (std::size_t i = 0; i < cloud.size(); i += std::max<std::size_t>(1, cloud.size() / 300)) {
     const auto k = tree.knn(cloud.positions[i], 2);
@@ -112,7 +111,7 @@ RangeImage make_range_image(const PointCloud& scene, const PointCloud* backgroun
   const float median_depth = std::max(1e-6f, depths[depths.size() / 2]);
   double spacing = pixel_size;
   if (!(spacing > 0.0)) {
-    const float nn = median_spacing(scene);
+    const float nn = median_spacing(scene, KdTree(scene.positions));
     spacing = nn > 0.0f ? std::max(1e-9, double(nn)) : 1e-3;
     spacing *= 1.2;  // a little coarser than the points so the image has few holes
   }
@@ -159,10 +158,9 @@ struct Sphere {
 
 // Inner spheres: farthest-point samples pushed inward along -normal by r, r shrunk until the sphere
 // stays clear of the surface (nearest model point at least 0.7 r away).
-std::vector<Sphere> inner_spheres(const PointCloud& model, int count) {
+std::vector<Sphere> inner_spheres(const PointCloud& model, const KdTree& tree, int count) {
   std::vector<Sphere> out;
   if (model.empty()) return out;
-  const KdTree tree(model.positions);
   const double diameter = bounding_box(model).diagonal();
   std::vector<float> dist(model.size(), std::numeric_limits<float>::max());
   std::size_t next = 0;
@@ -229,25 +227,25 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
   // Render each hypothesis (facing model points, z-buffered per pixel) against the scene depth.
   std::vector<std::vector<int>> explained(n);
   std::vector<Sphere> outer(n);
-  std::vector<std::vector<Sphere>> spheres_model(model_clouds.size());
-  std::vector<float> splat_model(model_clouds.size(), 0.0f);  // [scene unit] disk radius of each model point
-  std::vector<float> spacing_model(model_clouds.size(), 0.0f);  // [scene unit] median point spacing of each model
-  std::vector<char> have_spheres(model_clouds.size(), 0);
-  std::vector<std::unique_ptr<KdTree>> model_trees(model_clouds.size());
-  auto model_tree = [&](std::size_t mi) -> const KdTree& {
-    if (!model_trees[mi]) model_trees[mi] = std::make_unique<KdTree>(model_clouds[mi].positions);
-    return *model_trees[mi];
+  // Per model, built on its first candidate: its k-d tree (spacing, inner spheres, own-surface test).
+  struct ModelGeometry {
+    std::unique_ptr<KdTree> tree;
+    std::vector<Sphere> spheres;
+    float spacing = 0.0f;  // [scene unit] median point spacing
+    float splat = 0.0f;    // [scene unit] disk radius of each point
   };
+  std::vector<ModelGeometry> geometry(model_clouds.size());
   for (std::size_t i = 0; i < n; ++i) {
     const auto& d = cands[i];
     const auto& m = model_clouds[std::size_t(d.model_index)];
-    if (!have_spheres[std::size_t(d.model_index)]) {
-      spheres_model[std::size_t(d.model_index)] = inner_spheres(m, s.inner_spheres);
-      spacing_model[std::size_t(d.model_index)] = median_spacing(m);
-      if (s.splat_radius > 0.0) splat_model[std::size_t(d.model_index)] = float(s.splat_radius) * spacing_model[std::size_t(d.model_index)];
-      have_spheres[std::size_t(d.model_index)] = 1;
+    ModelGeometry& g = geometry[std::size_t(d.model_index)];
+    if (!g.tree) {
+      g.tree = std::make_unique<KdTree>(m.positions);
+      g.spheres = inner_spheres(m, *g.tree, s.inner_spheres);
+      g.spacing = median_spacing(m, *g.tree);
+      if (s.splat_radius > 0.0) g.splat = float(s.splat_radius) * g.spacing;
     }
-    const float splat = splat_model[std::size_t(d.model_index)];
+    const float splat = g.splat;
     const Eigen::Matrix3f R = d.T_scene_model.linear().cast<float>();
     const Vector3f t = d.T_scene_model.translation().cast<float>();
     std::unordered_map<int, float> zbuf;
@@ -304,7 +302,6 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
     out.explained_pixels[i] = int(explained[i].size());
     // Hidden pixels behind a surface flush with one of this hypothesis's explained pixels nearby, unless
     // that surface is the model's own (the far wall of a pipe elbow seen past its near wall's edge).
-    const KdTree& own_surface = model_tree(std::size_t(d.model_index));
     for (const auto& [px, z] : zbuf) {
       const float ds = img.depth[std::size_t(px)];
       if (!std::isfinite(ds) || !(z > ds + 2.0f * tol)) continue;
@@ -318,8 +315,7 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
       if (flush) {
         Neighbor nb;
         const Vector3f on_scene = R.transpose() * (img.unproject(px, ds) - t);
-        const float gate = float(s.own_surface_gate) * spacing_model[std::size_t(d.model_index)];
-        if (own_surface.nearest(on_scene, nb) && std::sqrt(nb.squared_distance) < gate) flush = false;
+        if (g.tree->nearest(on_scene, nb) && std::sqrt(nb.squared_distance) < float(s.own_surface_gate) * g.spacing) flush = false;
       }
       out.flush_hidden_pixels[i] += flush;
     }
@@ -330,8 +326,8 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j) {
       if ((outer[i].c - outer[j].c).norm() > outer[i].r + outer[j].r) continue;
-      const auto& si = spheres_model[std::size_t(cands[i].model_index)];
-      const auto& sj = spheres_model[std::size_t(cands[j].model_index)];
+      const auto& si = geometry[std::size_t(cands[i].model_index)].spheres;
+      const auto& sj = geometry[std::size_t(cands[j].model_index)].spheres;
       const Eigen::Matrix3f Ri = cands[i].T_scene_model.linear().cast<float>(), Rj = cands[j].T_scene_model.linear().cast<float>();
       const Vector3f ti = cands[i].T_scene_model.translation().cast<float>(), tj = cands[j].T_scene_model.translation().cast<float>();
       bool hit = false;
