@@ -1,12 +1,15 @@
 // Hypothesis verification (thesis seed 003, chapter 5): scene consistency of each candidate from its
 // rendered depth against the scene depth seen from the sensor, physical collision between candidates
 // from an outer bounding sphere and inner spheres inside the solid, and a subset chosen to minimize
-//   cost(X) = -(1 - w) [ sum_px s(k_px) - lambda sum_{i in X} conflicts_i ] + w sum_{i<j in X, collide} f_ij (v_i + v_j) / 2
+//   cost(X) = -(1 - w) [ sum_px s(k_px) - sum_{i in X} (lambda conflicts_i + mu unmeasured_i) ]
+//             + w sum_{i<j in X, collide} f_ij (v_i + v_j) / 2
 // where k_px is how many chosen hypotheses explain scene pixel px and s(0) = 0, s(k) = 2 - k (a pixel
-// explained once counts +1, each further explanation -1), v_i the visible pixels of hypothesis i, and f_ij
-// cross_model_collision_factor for hypotheses of different models, else 1.
-// Each model point is rendered as a disk of splat_radius x its model's point spacing, so that a part's
-// rendered area does not depend on how densely its model is sampled.
+// explained once counts +1, each further explanation -1), unmeasured_i the rendered pixels of hypothesis i
+// where the scene has no measurement, v_i its visible pixels, and f_ij cross_model_collision_factor for
+// hypotheses of different models, else 1.
+// Each model point is rendered as a disk of splat_radius x its model's point spacing, and the one-pixel gaps
+// left between the disks are closed, so that a part's rendered area does not depend on how densely its model
+// is sampled.
 // Greedy start, then simulated annealing over single toggles with a fixed seed; the best subset is kept.
 // Background points (the bin's floor and walls) enter the range image for depth but no hypothesis explains
 // them. Per candidate the result also holds a visibility estimate (share of model points on the measured
@@ -181,6 +184,46 @@ std::vector<Sphere> inner_spheres(const PointCloud& model, const KdTree& tree, i
   return out;
 }
 
+// A pixel left empty between two rendered pixels on opposite sides (left-right, up-down or either diagonal)
+// whose depths agree within tol takes their mean depth. One pass over the rendered pixels' neighbours, so
+// a gap is closed only where the surface continues past it, never beyond the silhouette.
+void fill_one_pixel_gaps(std::unordered_map<int, float>& zbuf, int width, int height, float tol) {
+  std::vector<std::pair<int, float>> fills;
+  auto at = [&](int u, int v, float& z) {
+    if (u < 0 || u >= width || v < 0 || v >= height) return false;
+    const auto it = zbuf.find(v * width + u);
+    if (it == zbuf.end()) return false;
+    z = it->second;
+    return true;
+  };
+  std::vector<int> tried;
+  for (const auto& [px, z0] : zbuf) {
+    const int pu = px % width, pv = px / width;
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        const int qu = pu + du, qv = pv + dv;
+        if ((du == 0 && dv == 0) || qu < 0 || qu >= width || qv < 0 || qv >= height) continue;
+        const int q = qv * width + qu;
+        if (zbuf.count(q)) continue;
+        tried.push_back(q);
+      }
+  }
+  std::sort(tried.begin(), tried.end());
+  tried.erase(std::unique(tried.begin(), tried.end()), tried.end());
+  static constexpr int kOpposite[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
+  for (int q : tried) {
+    const int qu = q % width, qv = q / width;
+    for (const auto& o : kOpposite) {
+      float za, zb;
+      if (at(qu - o[0], qv - o[1], za) && at(qu + o[0], qv + o[1], zb) && std::abs(za - zb) <= tol) {
+        fills.emplace_back(q, 0.5f * (za + zb));
+        break;
+      }
+    }
+  }
+  for (const auto& [q, z] : fills) zbuf.emplace(q, z);
+}
+
 }  // namespace
 
 double depth_below_plane(const PointCloud& model, const Isometry3d& T_scene_model, const Eigen::Vector4f& plane) {
@@ -212,6 +255,7 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
   const std::size_t n = cands.size();
   out.explained_pixels.assign(n, 0);
   out.conflict_pixels.assign(n, 0);
+  out.unmeasured_pixels.assign(n, 0);
   out.visible_pixels.assign(n, 0);
   out.visibility.assign(n, 0.0);
   out.flush_hidden_pixels.assign(n, 0);
@@ -281,6 +325,7 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
           if (du * du + dv * dv <= r * r) put(iv * img.width + iu, z);
         }
     }
+    if (s.fill_splat_gaps) fill_one_pixel_gaps(zbuf, img.width, img.height, tol);
     out.visibility[i] = double(seen) / double(m.size());
     c /= float(m.size());
     float rad = 0.0f;
@@ -288,7 +333,10 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
     outer[i] = {c, rad};
     for (const auto& [px, z] : zbuf) {
       const float ds = img.depth[std::size_t(px)];
-      if (!std::isfinite(ds)) continue;  // no measurement: unknown
+      if (!std::isfinite(ds)) {  // no measurement: unknown
+        ++out.unmeasured_pixels[i];
+        continue;
+      }
       if (z < ds - tol) {
         ++out.conflict_pixels[i];  // the sensor sees through where this hypothesis claims a surface
         ++out.visible_pixels[i];
@@ -379,7 +427,7 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
       if (!in[i]) consistency += k == 0 ? 1.0 : -1.0;  // s(k+1) - s(k)
       else consistency += k == 1 ? -1.0 : 1.0;         // s(k-1) - s(k)
     }
-    consistency -= sign * s.conflict_weight * out.conflict_pixels[i];
+    consistency -= sign * (s.conflict_weight * out.conflict_pixels[i] + s.unmeasured_weight * out.unmeasured_pixels[i]);
     double collision = 0.0;
     for (int j : collide[i])
       if (in[std::size_t(j)])

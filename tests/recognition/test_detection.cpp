@@ -168,19 +168,19 @@ TEST(VectorPairDetection, SecondLookFindsWhatTheFirstPassLeft) {
   EXPECT_LT(once.found, r.found) << once.per_scene.front();
 }
 
-// Medium bin, seed 54 (flanges and hex nuts), vector pairs alone: without a support floor a hex nut is
-// accepted on the visible face of a flange (visibility 0.31) with 236 of its points supported, and that
-// flange is then lost. DetectSettings::min_support_fraction (15 % of the model's points) rejects the nut:
-// every visible part found, none wrong. (Seed 83, where the floor first rejected a nut on an almost hidden
-// flange, loses a flange there since verification renders splats.)
+// Medium bin, seed 72 (flanges and hex nuts), vector pairs alone: without a support floor a hex nut (score
+// 0.95, visibility 0.18) is accepted where no nut lies, 0.52 D from the nearest one, and a visible part is
+// lost. DetectSettings::min_support_fraction (15 % of the model's points) rejects it: every visible part
+// found, none wrong. (Seed 54, where the floor first rejected a nut on a flange's face, needs it no more since
+// verification closes the gaps between splats; seed 83 lost a flange when verification began to render splats.)
 TEST(VectorPairDetection, PartsOnAlmostHiddenNeighboursNeedTheirShareOfSupport) {
-  const auto r = evaluate_medium_flange_nut_bin(54);
+  const auto r = evaluate_medium_flange_nut_bin(72);
   expect_every_part_found_and_none_wrong(r);
   DetectSettings any_support;
   any_support.min_support_fraction = 0.0;
-  any_support.min_reported_visibility = 0.0;  // the nut shows less than 0.15 of itself: that floor drops it too
-  const auto loose = evaluate_medium_flange_nut_bin(54, any_support);
+  const auto loose = evaluate_medium_flange_nut_bin(72, any_support);
   EXPECT_GT(loose.detections, loose.correct_detections) << loose.per_scene.front();
+  EXPECT_LT(loose.found, r.found) << loose.per_scene.front();
 }
 
 // Medium bin, seed 3, shafts only (15 parts, all visible), vector pairs alone. A shaft's pair votes spread

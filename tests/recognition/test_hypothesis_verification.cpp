@@ -3,8 +3,9 @@
 // floating in front of the measured surface and a box sunk where nothing is seen, exactly the true ones
 // must be chosen. An L-bracket turned over onto its visible base face (its upright leg pushed 39 mm into
 // the floor, hidden behind the base) explains the scan as the true pose does; with the floor known it is
-// rejected. A pipe elbow hidden behind its own wall is not taken for a part sunk inside another. Bad
-// inputs throw.
+// rejected. A pipe elbow hidden behind its own wall is not taken for a part sunk inside another. A stepped
+// shaft explains more than the shaft that is its first two steps, though its model is sparser, and of two
+// hypotheses explaining the same pixels the one claiming less unmeasured surface is chosen. Bad inputs throw.
 #include <gtest/gtest.h>
 #include <numbers>
 #include "recognition/internal/detection_selection.hpp"
@@ -138,7 +139,7 @@ TEST(HypothesisVerification, FlushPartIsSeenAndFloorAsBackgroundExplainsNothing)
   const auto r = verify_hypotheses(f.scene, c, {f.model}, settings());
   EXPECT_EQ(r.accepted, (std::vector<int>{0, 1, 2}));
   EXPECT_GT(r.explained_pixels[2], 200);
-  EXPECT_GT(r.flush_hidden_pixels[2], r.explained_pixels[2] / 4);
+  EXPECT_GT(r.flush_hidden_pixels[2], r.explained_pixels[2] / 6);  // above the report threshold 0.15
   for (int i : {0, 1}) {
     EXPECT_GT(r.visibility[std::size_t(i)], 0.2) << i;
     EXPECT_LT(r.visibility[std::size_t(i)], 0.5) << i;
@@ -185,6 +186,91 @@ TEST(HypothesisVerification, PipeHiddenBehindItsOwnWallIsNotFlush) {
   EXPECT_GT(any.flush_hidden_pixels[0], any.explained_pixels[0] / 5);
 }
 
+// Shafts in the trained models' sampling: the stepped shaft (a shaft with a third, thinner step) at 1.5 mm,
+// the shaft at 1.2 mm, on 0.9 mm pixels.
+struct ShaftPair {
+  PointCloud shaft, stepped;
+  TriangleMesh stepped_mesh;
+  ShaftPair() {
+    sim::ShaftSettings st;
+    st.steps.push_back({0.005, 0.015});
+    stepped_mesh = sim::make_shaft(st);
+    VoxelDownsampleSettings grid;
+    grid.voxel_size = 0.0012f;
+    shaft = voxel_downsample(sim::sample_surface(sim::make_shaft(), 20000, 5), grid).cloud;
+    grid.voxel_size = 0.0015f;
+    stepped = voxel_downsample(sim::sample_surface(stepped_mesh, 20000, 5), grid).cloud;
+  }
+};
+
+Isometry3d lying_shaft() {  // axis along x, resting on the floor
+  Isometry3d T = Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(-0.035, 0.01, 0.01);
+  return T;
+}
+
+Detection on(const char* model, int index, const Isometry3d& T) {
+  Detection d;
+  d.model = model;
+  d.model_index = index;
+  d.T_scene_model = T;
+  return d;
+}
+
+// A stepped shaft lying on the floor, and the shaft that is its first two steps, both at its pose. The whole
+// part explains every pixel its sub-part does and more, but its sparser model's splats leave more gaps: one
+// pixel per gap, the shaft explained more (908 against 845 pixels here) and was chosen. With the one-pixel
+// gaps between splats closed (fill_splat_gaps) the stepped shaft explains more and is chosen.
+TEST(HypothesisVerification, WholePartOutExplainsItsSubPartInASparserModel) {
+  const ShaftPair m;
+  const PinholeCamera medium{.width = 640, .height = 480, .fx = 600.0, .fy = 600.0, .cx = 319.5, .cy = 239.5};
+  const PointCloud scene = test_scenes::scan_scene(&m.stepped_mesh, lying_shaft(), medium);
+  auto hv = settings();
+  hv.sensor_position = test_scenes::kSensor.cast<float>();
+  const std::vector<Detection> c{on("stepped_shaft", 0, lying_shaft()), on("shaft", 1, lying_shaft())};
+  const auto r = verify_hypotheses(scene, c, {m.stepped, m.shaft}, hv);
+  EXPECT_EQ(r.accepted, (std::vector<int>{0}));
+  EXPECT_GT(r.explained_pixels[0], r.explained_pixels[1] * 11 / 10);
+  EXPECT_LT(r.conflict_pixels[0], r.explained_pixels[0] / 20);
+  hv.fill_splat_gaps = false;
+  const auto gaps = verify_hypotheses(scene, c, {m.stepped, m.shaft}, hv);
+  EXPECT_LT(gaps.explained_pixels[0], gaps.explained_pixels[1]);
+}
+
+// A shaft lying on the floor with no measurement beyond its thin end (the projector's shadow, as beside
+// parts in bins), and a stepped shaft made of the shaft's own points plus a third step reaching into that
+// shadow: both explain exactly the same pixels. The third step claims surface nothing measured; at 0.2 per
+// such pixel the shaft is chosen (on 2 mm pixels, a stepped shaft explaining 1 % more pixels than the true
+// shaft it lay on beat it by that 1 % in two small bins of the whole catalogue).
+TEST(HypothesisVerification, SurfaceClaimedWhereNothingWasMeasuredCosts) {
+  const ShaftPair m;
+  const TriangleMesh shaft_mesh = sim::make_shaft();
+  const PinholeCamera medium{.width = 640, .height = 480, .fx = 600.0, .fy = 600.0, .cx = 319.5, .cy = 239.5};
+  const PointCloud scanned = test_scenes::scan_scene(&shaft_mesh, lying_shaft(), medium);
+  std::vector<std::size_t> lit;  // the shaft ends at x = 0.02; the shadow spans 0.02-0.045
+  for (std::size_t i = 0; i < scanned.size(); ++i) {
+    const Vector3f p = scanned.positions[i];
+    if (!(p.x() > 0.0205f && p.x() < 0.045f && std::abs(p.y() - 0.01f) < 0.015f)) lit.push_back(i);
+  }
+  const PointCloud scene = select(scanned, lit);
+  PointCloud longer = m.shaft;
+  for (std::size_t i = 0; i < m.stepped.size(); ++i)
+    if (m.stepped.positions[i].z() > 0.0555f) {
+      longer.positions.push_back(m.stepped.positions[i]);
+      longer.normals.push_back(m.stepped.normals[i]);
+    }
+  auto hv = settings();
+  hv.sensor_position = test_scenes::kSensor.cast<float>();
+  const std::vector<Detection> c{on("stepped_shaft", 0, lying_shaft()), on("shaft", 1, lying_shaft())};
+  const auto r = verify_hypotheses(scene, c, {longer, m.shaft}, hv);
+  EXPECT_EQ(r.explained_pixels[0], r.explained_pixels[1]);
+  EXPECT_GT(r.unmeasured_pixels[0], r.unmeasured_pixels[1] + 50);
+  EXPECT_EQ(r.accepted, (std::vector<int>{1}));
+  hv.unmeasured_weight = 0.0;  // a tie: the first candidate stays
+  EXPECT_EQ(verify_hypotheses(scene, c, {longer, m.shaft}, hv).accepted, (std::vector<int>{0}));
+}
+
 // Selection reports neither a part flush with the surface around it nor one showing too little of itself.
 TEST(HypothesisVerification, FlushOrBarelyVisiblePartsAreNotReported) {
   const Fixture f;
@@ -199,7 +285,7 @@ TEST(HypothesisVerification, FlushOrBarelyVisiblePartsAreNotReported) {
   const std::vector<Detection> flush{f.candidate(pose(0.13, -0.13, -0.015, 0.2))};
   const std::vector<Detection> box{f.candidate(f.truth[0])};
   EXPECT_EQ(detections(flush), 1u);
-  s.max_flush_hidden_share = 0.2;
+  s.max_flush_hidden_share = 0.15;
   EXPECT_EQ(detections(flush), 0u);
   EXPECT_EQ(detections(box), 1u);
   s.min_reported_visibility = 0.15;

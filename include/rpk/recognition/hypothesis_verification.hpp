@@ -22,8 +22,17 @@ struct HypothesisVerificationSettings {
   double pixel_size = 0.0;        ///< [scene unit] range-image pixel at the median scene depth; 0 = from the point spacing
   double weight = 0.3;            ///< w: collision term weight vs (1 - w) scene consistency (thesis: 0.3)
   double conflict_weight = 1.0;   ///< cost of one model pixel in front of the scene surface, in explained pixels
+  /// Cost of one model pixel where the scene has no measurement, in explained pixels. Surface claimed where
+  /// nothing was measured (a projector's shadow, a dropout) is evidence of nothing, but of two hypotheses that
+  /// explain the same pixels the one claiming less unseen surface is the likelier: on 2 mm pixels a stepped
+  /// shaft lying on a shaft, its third step in the shadow beyond the shaft's end, explained 1 % more pixels
+  /// than the shaft itself and was chosen (2 small bins of the whole catalogue in 100).
+  double unmeasured_weight = 0.2;
   double min_explained_fraction = 0.2;  ///< a chosen hypothesis must explain this share of its visible pixels alone
-  double collision_tolerance = 0.1;     ///< inner spheres may interpenetrate by this fraction of their radius
+  /// Inner spheres may interpenetrate by this fraction of their radius. With splat gaps filled a flange's true
+  /// pose beats one turned over 10 mm lower, and its inner spheres then reach 0.1 into those of the flange
+  /// leaning on it (medium seed 16; at 0.1 vector pairs alone on medium flanges and hex nuts fell to 0.935).
+  double collision_tolerance = 0.3;
   /// A collision between hypotheses of different models costs this many times more. Two parts in one place
   /// cannot both be there: at w = 0.3 the plain cost (w / 2 of both parts' visible pixels against 1 - w per
   /// explained pixel) kept a hex nut sunk into a flange's face beside the flange; x 5 outweighs any pixels
@@ -44,6 +53,12 @@ struct HypothesisVerificationSettings {
   /// medium bins of the whole catalogue. A box sunk flush into the floor keeps most of its sides flush-hidden:
   /// only the pixels next to its top edge lie that close to it.
   double own_surface_gate = 1.5;
+  /// Close one-pixel gaps between splats: a pixel left empty between two rendered ones on opposite sides whose
+  /// depths agree takes their mean depth. The splats of a model sampled at about the pixel size leave gaps, more
+  /// the sparser it is, so a sparse model explained fewer pixels than a dense one of the same surface: the
+  /// shaft (1.2 mm points) explained more of a stepped shaft (1.5 mm) than the stepped shaft's own model did,
+  /// and 63 of 75 stepped shafts in medium bins of the whole catalogue were lost to shafts.
+  bool fill_splat_gaps = true;
   int inner_spheres = 48;         ///< spheres approximating each model's solid
   int annealing_iterations = 2000;  ///< simulated-annealing toggles after the greedy start (0 = greedy only)
   double initial_temperature = 0.05;  ///< as a fraction of the mean visible pixels per hypothesis
@@ -63,6 +78,7 @@ struct HypothesisVerificationResult {
   std::vector<int> explained_pixels;   ///< per candidate: scene pixels it explains alone
   std::vector<int> conflict_pixels;    ///< per candidate: model pixels in front of the scene surface
   std::vector<int> visible_pixels;     ///< per candidate: model pixels not hidden behind the scene
+  std::vector<int> unmeasured_pixels;  ///< per candidate: model pixels where the scene has no measurement
   /// per candidate: share of its model points on the measured scene surface (facing the sensor, at their
   /// own pixel, within the depth tolerance): an estimate of the part's visibility as the simulator defines it
   std::vector<double> visibility;
