@@ -80,6 +80,7 @@ DominantNormalResult dominant_normal_rate(const TriangleMesh& mesh_in, const Dom
   for (std::size_t k = 0; k < r.clusters.size() && k < std::size_t(s.dominant_clusters); ++k) dominant += r.clusters[k].area;
   r.rate = dominant / r.total_area;
   r.use_grf = r.rate >= s.grf_threshold;
+  r.face_only_grf = !r.use_grf && r.rate >= s.face_threshold;
   return r;
 }
 

@@ -179,8 +179,9 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   out.detections.clear();
   out.pick_order.clear();
   const DetectSettings& look = s.vector_pairs;
+  std::vector<Detection> unreported;  // of the last selection
   if (!(look.second_look_gate > 0.0)) {
-    internal::select_detections(cloud, std::move(merged.detections), selection, ss, out);
+    internal::select_detections(cloud, std::move(merged.detections), selection, ss, out, &unreported);
   } else {
     // Second look (DetectSettings::second_look_gate): both detectors again on the scene without what the
     // jointly verified detections explain; their candidates need second_look_support x their model's points
@@ -206,9 +207,18 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
       out.detections.clear();
       out.pick_order.clear();
       const double first_verification = out.verification_seconds;
-      internal::select_detections(cloud, std::move(all), selection, ss, out);
+      hidden.clear();
+      internal::select_detections(cloud, std::move(all), selection, ss, out, &hidden);
       out.verification_seconds += first_verification;
     }
+    unreported = std::move(hidden);
+  }
+  if (!models.face_only.empty() && !out.detections.empty()) {
+    DetectResult faces = detect_grf(scene, models.face_only, g);
+    const int offset = int(selection.size());
+    for (auto& d : faces.detections) d.model_index += offset;
+    for (const auto& m : internal::selection_models(models.face_only)) selection.push_back(m);
+    internal::veto_by_face_matches(cloud, out, unreported, std::move(faces.detections), selection, ss);
   }
   out.message = out.detections.empty() ? "no detections: no candidate passed the joint hypothesis verification"
                                        : std::to_string(out.detections.size()) + " detection(s)";

@@ -2,7 +2,8 @@
 // edge directions of a rotated square, the dominant-normal rate of a box vs a sphere, a plate-like part
 // at a known pose on a floor and in a simulated bin (ADD / ADD-S < 10 % D), two plates 4 mm apart as two
 // patches, bins where flanges lie flat side by side (every visible one found) and where L-brackets were
-// turned end for end or into the floor (no wrong detection), and bad input.
+// turned end for end or into the floor (no wrong detection), washers on nuts lying flat giving way to the
+// nuts' face matches, and bad input.
 #include <gtest/gtest.h>
 #include <algorithm>
 #include <cmath>
@@ -543,6 +544,50 @@ TEST(GrfSwitching, FlushAndBarelyVisiblePartsAreNotReported) {
   std::sort(gap.begin(), gap.end());
   EXPECT_LT(gap[gap.size() / 2], 0.03);
   EXPECT_LT(gap[gap.size() * 9 / 10], 0.08);
+}
+
+// Small bin of the whole catalogue, seed 46 (`rpk recognize eval --method auto --first-seed 46 --scenes 1`): a
+// hex nut and a thin nut lie flat (visibility 0.13 and 0.18), and a washer was reported on the top face of
+// each. The nuts' face matches (SwitchingModels::face_only, GRF models of the nuts) win that face in one more
+// verification, and both washers are dropped; the two true washers and the hex bolt stay.
+TEST(GrfSwitching, WashersOnNutsLyingFlatGiveWayToTheNutsFaceMatches) {
+  sim::BinSettings bs = sim::bin_preset("small");
+  bs.seed = 46;
+  const sim::BinScene bin = sim::simulate_bin(bs);
+  SwitchingModels models;
+  for (const std::string& type : sim::builtin_part_names()) {
+    if (std::none_of(bin.parts.begin(), bin.parts.end(), [&](const sim::BinPart& p) { return p.type == type; })) continue;
+    const TriangleMesh mesh = sim::builtin_part(type).mesh;
+    const DominantNormalResult rate = dominant_normal_rate(mesh);
+    if (rate.use_grf) {
+      models.grf.push_back(train_grf_model(mesh, type));
+      continue;
+    }
+    models.vector_pairs.push_back(train_vector_pair_model(mesh, type));
+    if (rate.face_only_grf) models.face_only.push_back(train_grf_model(mesh, type));
+  }
+  ASSERT_EQ(models.face_only.size(), 2u);  // hex nut, thin nut
+  SwitchingSettings s;
+  s.sensor_position = bin.T_scene_scanner.translation().cast<float>();
+  SwitchingModels without = models;
+  without.face_only.clear();
+  const GrfModel* washer = nullptr;
+  for (const auto& m : models.grf)
+    if (m.name == "washer") washer = &m;
+  ASSERT_NE(washer, nullptr);
+  auto washers = [&](const DetectResult& r, bool on_a_washer) {
+    int n = 0;
+    for (const auto& det : r.detections)
+      if (det.model == "washer") n += (best_error(det, washer->cloud, washer->diameter, bin) < 0.1) == on_a_washer;
+    return n;
+  };
+  const DetectResult with = detect_with_strategy_switching(bin.scan.cloud, models, s);
+  const DetectResult plain = detect_with_strategy_switching(bin.scan.cloud, without, s);
+  EXPECT_EQ(washers(plain, false), 2);
+  EXPECT_EQ(washers(with, false), 0);
+  EXPECT_EQ(washers(with, true), 2);
+  EXPECT_EQ(with.detections.size(), 3u);
+  EXPECT_EQ(with.pick_order.size(), with.detections.size());
 }
 
 // Points within the gate of a detected model's surface go, the rest stay: a box detected at a known pose

@@ -271,6 +271,41 @@ TEST(HypothesisVerification, SurfaceClaimedWhereNothingWasMeasuredCosts) {
   EXPECT_EQ(verify_hypotheses(scene, c, {longer, m.shaft}, hv).accepted, (std::vector<int>{0}));
 }
 
+// A hex nut lying flat shows its top face only, and a washer lying on it explains that face: the washer is
+// reported. A face match of the nut (SwitchingModels::face_only), tested with it in one more verification,
+// explains the face better (the washer claims a ring over the nut's wider bore), and the washer is dropped.
+// A true washer on the floor stays: a nut with its top face on the washer's reaches 10.5 mm into the floor.
+TEST(HypothesisVerification, FaceMatchOfAnotherPartDropsADetectionOnItsFace) {
+  const TriangleMesh nut_mesh = sim::make_hex_nut(), washer_mesh = sim::make_washer();
+  const PointCloud nut = sim::sample_surface(nut_mesh, 6000, 3), washer = sim::sample_surface(washer_mesh, 4000, 4);
+  const std::vector<internal::SelectionModel> models{{&washer, Vector3f::Zero(), bounding_box(washer).diagonal()},
+                                                     {&nut, Vector3f::Zero(), bounding_box(nut).diagonal()}};
+  internal::SelectionSettings s;
+  s.sensor_position = test_scenes::kSensor.cast<float>();
+  s.floor = Eigen::Vector4f(0, 0, 1, 0);
+  const Isometry3d flat = pose(0.02, -0.01, 0.0, 0.3);
+  const Isometry3d on_top = pose(0.02, -0.01, 0.013 - 0.0025, 0.0);  // the washer's top face on the nut's
+  auto run = [&](const PointCloud& scene, const Isometry3d& washer_pose, const Isometry3d& nut_pose) {
+    DetectResult r;
+    std::vector<Detection> unreported;
+    internal::select_detections(scene, {on("washer", 0, washer_pose)}, models, s, r, &unreported);
+    const std::size_t before = r.detections.size();
+    internal::veto_by_face_matches(scene, r, unreported, {on("hex_nut", 1, nut_pose)}, models, s);
+    return std::make_pair(before, r);
+  };
+  const auto [reported, r] = run(test_scenes::scan_scene(&nut_mesh, flat), on_top, flat);
+  EXPECT_EQ(reported, 1u);
+  EXPECT_TRUE(r.detections.empty());
+  EXPECT_TRUE(r.pick_order.empty());
+  const Isometry3d lying = pose(-0.03, 0.02, 0.0, 0.0);
+  const Isometry3d nut_under = pose(-0.03, 0.02, 0.0025 - 0.013, 0.1);
+  const auto [true_reported, t] = run(test_scenes::scan_scene(&washer_mesh, lying), lying, nut_under);
+  EXPECT_EQ(true_reported, 1u);
+  ASSERT_EQ(t.detections.size(), 1u);
+  EXPECT_EQ(t.detections[0].model, "washer");
+  EXPECT_EQ(t.pick_order, (std::vector<int>{0}));
+}
+
 // Selection reports neither a part flush with the surface around it nor one showing too little of itself.
 TEST(HypothesisVerification, FlushOrBarelyVisiblePartsAreNotReported) {
   const Fixture f;

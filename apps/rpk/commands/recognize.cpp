@@ -194,9 +194,13 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
       } else {
         sm.vector_pairs.push_back(recognition::train_vector_pair_model(mesh, name, vts));
         vp_geometry.push_back({sm.vector_pairs.back().cloud, sm.vector_pairs.back().diameter});
+        if (o.method == "auto" && rate.face_only_grf) sm.face_only.push_back(recognition::train_grf_model(mesh, name));
       }
       train_seconds += t.seconds();
-      strategies.push_back({{"model", name}, {"strategy", use_grf ? "grf" : "vp"}, {"dominant_normal_rate", rate.rate}});
+      strategies.push_back({{"model", name},
+                            {"strategy", use_grf ? "grf" : "vp"},
+                            {"dominant_normal_rate", rate.rate},
+                            {"face_matches", o.method == "auto" && !use_grf && rate.face_only_grf}});
     }
     models.insert(models.end(), vp_geometry.begin(), vp_geometry.end());  // model_index: GRF models first, then vector pairs
     recognition::SwitchingSettings s;
@@ -364,6 +368,7 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
     ss.vector_pairs.parallel.num_threads = common.threads;
     struct CachedModel {
       bool grf = false;
+      bool face_only = false;  // also a GRF model (grf_model) whose matches only compete in verification
       recognition::GrfModel grf_model;
       recognition::VectorPairModel vp_model;
     };
@@ -377,15 +382,18 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
         if (!cache->count(pm.name)) {
           Timer t;
           CachedModel c;
-          c.grf = all_grf || recognition::dominant_normal_rate(pm.mesh).use_grf;
-          if (c.grf) c.grf_model = recognition::train_grf_model(pm.mesh, pm.name);
-          else c.vp_model = recognition::train_vector_pair_model(pm.mesh, pm.name, vts);
+          const recognition::DominantNormalResult rate = recognition::dominant_normal_rate(pm.mesh);
+          c.grf = all_grf || rate.use_grf;
+          c.face_only = !all_grf && rate.face_only_grf;
+          if (c.grf || c.face_only) c.grf_model = recognition::train_grf_model(pm.mesh, pm.name);
+          if (!c.grf) c.vp_model = recognition::train_vector_pair_model(pm.mesh, pm.name, vts);
           cache->emplace(pm.name, std::move(c));
           *callback_train_seconds += t.seconds();
         }
         const CachedModel& c = cache->at(pm.name);
         if (c.grf) models.grf.push_back(c.grf_model);
         else models.vector_pairs.push_back(c.vp_model);
+        if (c.face_only) models.face_only.push_back(c.grf_model);
       }
       recognition::SwitchingSettings d = ss;
       d.sensor_position = sensor;
@@ -440,10 +448,10 @@ void run_strategy(const StrategyOptions& o, const CommonOptions& common) {
   for (const auto& [name, mesh] : meshes) {
     const auto r = recognition::dominant_normal_rate(mesh, ds);
     rows.push_back({{"model", name}, {"dominant_normal_rate", r.rate}, {"normal_clusters", r.clusters.size()},
-                    {"strategy", r.use_grf ? "grf" : "vp"}});
+                    {"strategy", r.use_grf ? "grf" : "vp"}, {"face_matches", r.face_only_grf}});
     if (!common.json && !common.quiet)
-      std::printf("%-14s dominant-normal rate %.3f (%zu normal clusters) -> %s\n", name.c_str(), r.rate, r.clusters.size(),
-                  r.use_grf ? "grf" : "vp");
+      std::printf("%-14s dominant-normal rate %.3f (%zu normal clusters) -> %s%s\n", name.c_str(), r.rate, r.clusters.size(),
+                  r.use_grf ? "grf" : "vp", r.face_only_grf ? " (+ GRF face matches, never reported)" : "");
   }
   if (common.json)
     print_json({{"threshold", o.threshold}, {"dominant_clusters", ds.dominant_clusters}, {"cluster_angle_rad", ds.cluster_angle}, {"models", rows}});

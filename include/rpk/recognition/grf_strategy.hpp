@@ -16,6 +16,9 @@ struct DominantNormalSettings {
   double cluster_angle = 0.2;  ///< [rad] a triangle joins the cluster whose seed normal is within this angle
   int dominant_clusters = 4;   ///< largest clusters whose area counts as dominant
   double grf_threshold = 0.6;  ///< rate at or above this: GRF matching, below: vector pairs
+  /// Vector-pair parts at or above this rate also get a GRF model whose matches only compete in verification
+  /// (SwitchingModels::face_only). Infinity = none.
+  double face_threshold = 0.4;
 };
 
 /// Triangles whose (outward) normals fall into one direction cluster.
@@ -29,6 +32,7 @@ struct DominantNormalResult {
   double rate = 0.0;           ///< area share of the dominant_clusters largest clusters, in [0, 1]
   double total_area = 0.0;     ///< [model unit^2]
   bool use_grf = false;        ///< rate >= grf_threshold
+  bool face_only_grf = false;  ///< face_threshold <= rate < grf_threshold
   std::vector<NormalCluster> clusters;  ///< all clusters, largest area first
 };
 

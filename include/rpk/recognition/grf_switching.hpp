@@ -15,6 +15,11 @@ namespace rpk::recognition {
 struct SwitchingModels {
   std::vector<GrfModel> grf;
   std::vector<VectorPairModel> vector_pairs;
+  /// GRF models of vector-pair parts with a large flat face (nuts). Lying on that face a part shows nothing
+  /// else, which vector pairs cannot match, and another part's face may look the same (a washer's ring is a
+  /// flat nut's top face). Their matches only compete in a last verification: a reported detection that loses
+  /// to one of another part colliding with it is dropped. They are never reported.
+  std::vector<GrfModel> face_only;
 };
 
 struct SwitchingSettings {

@@ -33,25 +33,38 @@ std::vector<int> without_colliding(const std::vector<Detection>& candidates, con
   return out;
 }
 
-void select_detections(const PointCloud& scene, std::vector<Detection> candidates, const std::vector<SelectionModel>& models,
-                       const SelectionSettings& s, DetectResult& result, std::vector<Detection>* unreported) {
-  // Physically impossible poses first, so they neither win the NMS below nor enter verification.
+namespace {
+
+void drop_below_floor(std::vector<Detection>& candidates, const std::vector<SelectionModel>& models, const SelectionSettings& s) {
   if (s.floor.allFinite())
     std::erase_if(candidates, [&](const Detection& d) {
       const SelectionModel& m = models[std::size_t(d.model_index)];
       return depth_below_plane(*m.cloud, d.T_scene_model, s.floor) > s.floor_penetration * m.diameter;
     });
+}
+
+HypothesisVerificationResult verify(const PointCloud& scene, const std::vector<Detection>& candidates,
+                                    const std::vector<SelectionModel>& models, const SelectionSettings& s) {
+  std::vector<PointCloud> clouds;
+  for (const auto& m : models) clouds.push_back(*m.cloud);
+  HypothesisVerificationSettings hv;
+  hv.sensor_position = s.sensor_position;
+  hv.weight = s.verification_weight;
+  hv.seed = s.seed;
+  hv.floor = s.floor;
+  hv.floor_penetration = s.floor_penetration;
+  hv.background = s.background;
+  return verify_hypotheses(scene, candidates, clouds, hv);
+}
+
+}  // namespace
+
+void select_detections(const PointCloud& scene, std::vector<Detection> candidates, const std::vector<SelectionModel>& models,
+                       const SelectionSettings& s, DetectResult& result, std::vector<Detection>* unreported) {
+  // Physically impossible poses first, so they neither win the NMS below nor enter verification.
+  drop_below_floor(candidates, models, s);
   if (s.verify_hypotheses && !candidates.empty()) {
-    std::vector<PointCloud> clouds;
-    for (const auto& m : models) clouds.push_back(*m.cloud);
-    HypothesisVerificationSettings hv;
-    hv.sensor_position = s.sensor_position;
-    hv.weight = s.verification_weight;
-    hv.seed = s.seed;
-    hv.floor = s.floor;
-    hv.floor_penetration = s.floor_penetration;
-    hv.background = s.background;
-    const HypothesisVerificationResult v = verify_hypotheses(scene, candidates, clouds, hv);
+    const HypothesisVerificationResult v = verify(scene, candidates, models, s);
     std::vector<Detection> kept;
     const std::vector<int> accepted = without_colliding(candidates, v.accepted, v.colliding);
     for (int i : accepted) {
@@ -103,6 +116,38 @@ void select_detections(const PointCloud& scene, std::vector<Detection> candidate
     if (std::abs(da.visibility - db.visibility) > 0.05) return da.visibility > db.visibility;
     return (centre(da) - sensor).norm() < (centre(db) - sensor).norm();
   });
+}
+
+void veto_by_face_matches(const PointCloud& scene, DetectResult& result, const std::vector<Detection>& unreported,
+                          std::vector<Detection> face_candidates, const std::vector<SelectionModel>& models,
+                          const SelectionSettings& s) {
+  drop_below_floor(face_candidates, models, s);
+  if (face_candidates.empty() || result.detections.empty()) return;
+  std::vector<Detection> all = result.detections;
+  const std::size_t reported = all.size();
+  all.insert(all.end(), unreported.begin(), unreported.end());
+  const std::size_t known = all.size();
+  all.insert(all.end(), face_candidates.begin(), face_candidates.end());
+  const HypothesisVerificationResult v = verify(scene, all, models, s);
+  result.verification_seconds += v.seconds;
+  std::vector<char> accepted(all.size(), 0), dropped(reported, 0);
+  for (int i : v.accepted) accepted[std::size_t(i)] = 1;
+  for (const auto& [a, b] : v.colliding)  // a < b: a reported detection against a face candidate
+    if (std::size_t(a) < reported && std::size_t(b) >= known && !accepted[std::size_t(a)] && accepted[std::size_t(b)] &&
+        all[std::size_t(a)].model != all[std::size_t(b)].model)
+      dropped[std::size_t(a)] = 1;
+  std::vector<int> renumbered(reported, -1);
+  std::vector<Detection> kept;
+  for (std::size_t i = 0; i < reported; ++i)
+    if (!dropped[i]) {
+      renumbered[i] = int(kept.size());
+      kept.push_back(result.detections[i]);
+    }
+  std::vector<int> order;
+  for (int i : result.pick_order)
+    if (renumbered[std::size_t(i)] >= 0) order.push_back(renumbered[std::size_t(i)]);
+  result.detections = std::move(kept);
+  result.pick_order = std::move(order);
 }
 
 std::vector<Detection> all_accepted(const DetectResult& result, const std::vector<Detection>& unreported) {

@@ -48,6 +48,14 @@ std::vector<int> without_colliding(const std::vector<Detection>& candidates, con
 void select_detections(const PointCloud& scene, std::vector<Detection> candidates, const std::vector<SelectionModel>& models,
                        const SelectionSettings& settings, DetectResult& result, std::vector<Detection>* unreported = nullptr);
 
+/// Face-only matches (SwitchingModels::face_only) against the selection in `result`: one more verification
+/// of every accepted detection (reported, then `unreported`) and `face_candidates` (model_index into
+/// `models`). A reported detection that it rejects while it accepts a colliding face candidate of another
+/// part is dropped from result.detections and the pick list; face candidates are never reported.
+void veto_by_face_matches(const PointCloud& scene, DetectResult& result, const std::vector<Detection>& unreported,
+                          std::vector<Detection> face_candidates, const std::vector<SelectionModel>& models,
+                          const SelectionSettings& settings);
+
 /// result.detections followed by `unreported`: every detection verification accepted.
 std::vector<Detection> all_accepted(const DetectResult& result, const std::vector<Detection>& unreported);
 
