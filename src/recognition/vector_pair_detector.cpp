@@ -310,6 +310,8 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
     model_refinement.icp.max_correspondence_distance = std::max(s.icp_start_distance * m.diameter, 3.0 * vs.voxel_size);
     model_refinement.icp.distance_shrink_factor = s.icp_distance_shrink;
     model_refinement.icp.min_correspondence_distance = 3.0 * vs.voxel_size;
+    const Eigen::Vector3d axis_direction = axis ? axis->direction : Eigen::Vector3d::UnitZ();
+    if (axis && s.axial_search) model_refinement.axis = &axis_direction;
     for (auto& d : internal::refine_hypotheses(m.cloud, m.name, int(mi), hypotheses, scoring_scene, model_refinement, s.parallel.num_threads))
       candidates.push_back(std::move(d));
     result.refinement_seconds += stage.seconds();

@@ -206,6 +206,30 @@ TEST(VectorPairDetection, VotesOfASolidOfRevolutionGatherInOneCluster) {
   EXPECT_LT(off.found, r.found) << off.per_scene.front();
 }
 
+// Medium bin, seed 17, stepped shafts only (`--types stepped_shaft --preset medium --first-seed 17`): cluster
+// poses laid a stepped shaft a step (12-25 mm) along its axis off the part, and ICP does not move a cylinder
+// along its axis; 9 of 15 found. Slid along the axis to the best-supported offset
+// (DetectSettings::axial_search): 13 found, none wrong.
+TEST(VectorPairDetection, SolidsOfRevolutionAreSlidAlongTheirAxis) {
+  auto stepped = [](const DetectSettings& detect) {
+    BinEvaluationSettings s;
+    s.detect = detect;
+    s.preset = "medium";
+    s.scenes = 1;
+    s.part_types = {"stepped_shaft"};
+    s.first_seed = 17;
+    return evaluate_on_bins(s);
+  };
+  const auto r = stepped({});
+  ASSERT_EQ(r.instances, 15) << r.per_scene.front();
+  EXPECT_GE(r.found, 13) << r.per_scene.front();
+  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+  DetectSettings fixed;
+  fixed.axial_search = false;
+  const auto off = stepped(fixed);
+  EXPECT_LE(off.found, r.found - 3) << off.per_scene.front();
+}
+
 // The evaluation takes any detector: one that reports every instance at its true pose scores 1 / 1,
 // one that reports nothing scores recall 0. A second detection of a part already found is a false
 // positive, however close its pose.

@@ -41,6 +41,9 @@ struct DetectSettings {
   /// itself is a solid of revolution (internal/rotation_symmetry.hpp): its votes are turned about the axis
   /// to one canonical pose before clustering. 0 = off.
   double symmetry_tolerance = 0.03;
+  /// A refined pose of a model with an axis of revolution is slid along the axis to where the most of its
+  /// points are supported (internal::RefinementSettings::axis): ICP does not hold a cylinder along its axis.
+  bool axial_search = true;
   int max_hypotheses = 25;          ///< clusters verified per model, at least ...
   /// ... this x (scene points / model points) (both on the scene's voxel grid: how many parts' worth of
   /// surface the scene holds), at most 4 x max_hypotheses. A bin of 15 parts needs more clusters per model

@@ -90,6 +90,32 @@ bool refine_hypothesis(const PointCloud& model, const Isometry3d& T0, const Scor
     icp = registration::icp(select(model, evenly(std::size_t(std::max(0, s.fine_points)))), scene.target, fine);
     if (is_finite(icp.T_target_source)) T = orthonormalized(icp.T_target_source);
   }
+  if (s.axis && s.support.gate > 0.0f) {
+    const Eigen::Vector3f a = s.axis->cast<float>();
+    float lo = 0.0f, hi = 0.0f;
+    for (const auto& p : model.positions) lo = std::min(lo, a.dot(p)), hi = std::max(hi, a.dot(p));
+    const float reach = 0.5f * (hi - lo);
+    int best = facing_support(coarse, T, scene.tree, scene.cloud, s.support).supported;
+    Isometry3d slid = T;
+    for (float d = -reach; d <= reach; d += s.support.gate) {
+      if (std::abs(d) < 0.5f * s.support.gate) continue;
+      const Isometry3d Td = T * Eigen::Translation3d(double(d) * *s.axis);
+      const int n = facing_support(coarse, Td, scene.tree, scene.cloud, s.support).supported;
+      if (n > best) best = n, slid = Td;
+    }
+    if (!slid.isApprox(T)) {
+      registration::IcpSettings again = is;
+      again.initial_guess = slid;
+      again.max_correspondence_distance = gate_after(is.max_iterations);
+      again.distance_shrink_factor = 1.0;
+      again.max_iterations = std::max(1, s.fine_iterations);
+      const auto r = registration::icp(select(model, evenly(std::size_t(std::max(0, s.fine_points)))), scene.target, again);
+      if (is_finite(r.T_target_source)) {
+        T = orthonormalized(r.T_target_source);
+        icp = r;
+      }
+    }
+  }
   Support s1 = facing_support(model, T, scene.tree, scene.cloud, s.support);
   if (s.keep_initial_if_better) {
     // ICP may slide a part along a flat face; keep the initial pose when it is supported better.

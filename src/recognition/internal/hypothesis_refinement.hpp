@@ -70,6 +70,11 @@ struct RefinementSettings {
   /// this share of min_score is dropped: later iterations move a pose by a fraction of the gate and do not
   /// double its support.
   double coarse_reject_fraction = 0.5;
+  /// Unit axis of revolution of the model (model frame), or null. Where a solid of revolution is a plain
+  /// cylinder ICP does not hold it along its axis, and cluster poses of a stepped shaft lay a step (12-25 mm)
+  /// off. After ICP the pose is slid along the axis, over the model's extent along it in steps of the support
+  /// gate, to the offset with the most supported points, and ICP runs once more from there.
+  const Eigen::Vector3d* axis = nullptr;
 };
 
 /// What every detector derives from its own settings (inlier_distance in scene voxels, inlier_normal_angle,
