@@ -125,14 +125,18 @@ TEST(VectorPairDetection, SmallBinFindsAllVisibleInstancesWithoutFalsePositives)
 }
 
 // One medium bin (15 parts) of flanges and hex nuts, vector pairs alone, scored against its ground truth.
-BinEvaluationResult evaluate_medium_flange_nut_bin(std::uint64_t seed, const DetectSettings& detect = {}) {
+BinEvaluationResult evaluate_medium_bin(std::uint64_t seed, const std::vector<std::string>& types, const DetectSettings& detect = {}) {
   BinEvaluationSettings s;
   s.detect = detect;
   s.preset = "medium";
   s.scenes = 1;
-  s.part_types = {"flange", "hex_nut"};
+  s.part_types = types;
   s.first_seed = seed;
   return evaluate_on_bins(s);
+}
+
+BinEvaluationResult evaluate_medium_flange_nut_bin(std::uint64_t seed, const DetectSettings& detect = {}) {
+  return evaluate_medium_bin(seed, {"flange", "hex_nut"}, detect);
 }
 
 // Medium bin, seed 2 (flanges and hex nuts): the parts cover the floor and no piece of it between them spans
@@ -188,21 +192,12 @@ TEST(VectorPairDetection, PartsOnAlmostHiddenNeighboursNeedTheirShareOfSupport) 
 // --method auto, where the shaft is matched by vector pairs too). Votes turned to one canonical pose of each
 // symmetric family (DetectSettings::symmetry_tolerance): all 15.
 TEST(VectorPairDetection, VotesOfASolidOfRevolutionGatherInOneCluster) {
-  auto shafts = [](const DetectSettings& detect) {
-    BinEvaluationSettings s;
-    s.detect = detect;
-    s.preset = "medium";
-    s.scenes = 1;
-    s.part_types = {"shaft"};
-    s.first_seed = 3;
-    return evaluate_on_bins(s);
-  };
-  const auto r = shafts({});
+  const auto r = evaluate_medium_bin(3, {"shaft"});
   ASSERT_EQ(r.instances, 15) << r.per_scene.front();
   expect_every_part_found_and_none_wrong(r);
   DetectSettings spread;
   spread.symmetry_tolerance = 0.0;
-  const auto off = shafts(spread);
+  const auto off = evaluate_medium_bin(3, {"shaft"}, spread);
   EXPECT_LT(off.found, r.found) << off.per_scene.front();
 }
 
@@ -211,22 +206,13 @@ TEST(VectorPairDetection, VotesOfASolidOfRevolutionGatherInOneCluster) {
 // along its axis; 9 of 15 found. Slid along the axis to the best-supported offset
 // (DetectSettings::axial_search): 13 found, none wrong.
 TEST(VectorPairDetection, SolidsOfRevolutionAreSlidAlongTheirAxis) {
-  auto stepped = [](const DetectSettings& detect) {
-    BinEvaluationSettings s;
-    s.detect = detect;
-    s.preset = "medium";
-    s.scenes = 1;
-    s.part_types = {"stepped_shaft"};
-    s.first_seed = 17;
-    return evaluate_on_bins(s);
-  };
-  const auto r = stepped({});
+  const auto r = evaluate_medium_bin(17, {"stepped_shaft"});
   ASSERT_EQ(r.instances, 15) << r.per_scene.front();
   EXPECT_GE(r.found, 13) << r.per_scene.front();
   EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
   DetectSettings fixed;
   fixed.axial_search = false;
-  const auto off = stepped(fixed);
+  const auto off = evaluate_medium_bin(17, {"stepped_shaft"}, fixed);
   EXPECT_LE(off.found, r.found - 3) << off.per_scene.front();
 }
 

@@ -2,6 +2,7 @@
 // shared by detect_vector_pairs and detect_ppf (see hypothesis_refinement.hpp).
 #include "hypothesis_refinement.hpp"
 #include <cmath>
+#include <limits>
 #include "rpk/core/parallel.hpp"
 #include "strided_indices.hpp"
 
@@ -34,6 +35,30 @@ Support facing_support(const PointCloud& model, const Isometry3d& T, const KdTre
   }
   return out;
 }
+
+namespace {
+
+// T moved along the model's `axis` (model frame) to the offset where `points` (model frame) are supported
+// most: offsets over half the model's extent along the axis each way, one support gate apart; T itself when
+// no offset does better.
+Isometry3d slid_along_axis(const PointCloud& model, const PointCloud& points, const Isometry3d& T, const Eigen::Vector3d& axis,
+                           const ScoringScene& scene, const SupportSettings& s) {
+  const Eigen::Vector3f a = axis.cast<float>();
+  float lo = std::numeric_limits<float>::max(), hi = -lo;
+  for (const auto& p : model.positions) lo = std::min(lo, a.dot(p)), hi = std::max(hi, a.dot(p));
+  const float reach = 0.5f * (hi - lo);
+  int best = facing_support(points, T, scene.tree, scene.cloud, s).supported;
+  Isometry3d slid = T;
+  for (float d = -reach; d <= reach; d += s.gate) {
+    if (std::abs(d) < 0.5f * s.gate) continue;
+    const Isometry3d Td = T * Eigen::Translation3d(double(d) * axis);
+    const int n = facing_support(points, Td, scene.tree, scene.cloud, s).supported;
+    if (n > best) best = n, slid = Td;
+  }
+  return slid;
+}
+
+}  // namespace
 
 bool refine_hypothesis(const PointCloud& model, const Isometry3d& T0, const ScoringScene& scene, const RefinementSettings& s,
                        Detection& out) {
@@ -91,18 +116,7 @@ bool refine_hypothesis(const PointCloud& model, const Isometry3d& T0, const Scor
     if (is_finite(icp.T_target_source)) T = orthonormalized(icp.T_target_source);
   }
   if (s.axis && s.support.gate > 0.0f) {
-    const Eigen::Vector3f a = s.axis->cast<float>();
-    float lo = 0.0f, hi = 0.0f;
-    for (const auto& p : model.positions) lo = std::min(lo, a.dot(p)), hi = std::max(hi, a.dot(p));
-    const float reach = 0.5f * (hi - lo);
-    int best = facing_support(coarse, T, scene.tree, scene.cloud, s.support).supported;
-    Isometry3d slid = T;
-    for (float d = -reach; d <= reach; d += s.support.gate) {
-      if (std::abs(d) < 0.5f * s.support.gate) continue;
-      const Isometry3d Td = T * Eigen::Translation3d(double(d) * *s.axis);
-      const int n = facing_support(coarse, Td, scene.tree, scene.cloud, s.support).supported;
-      if (n > best) best = n, slid = Td;
-    }
+    const Isometry3d slid = slid_along_axis(model, coarse, T, *s.axis, scene, s.support);
     if (!slid.isApprox(T)) {
       registration::IcpSettings again = is;
       again.initial_guess = slid;
