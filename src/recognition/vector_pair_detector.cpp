@@ -28,6 +28,7 @@
 #include "rpk/features/voxel_downsample.hpp"
 #include "rpk/recognition/hypothesis_verification.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
+#include "rpk/core/principal_axes.hpp"
 #include "rpk/registration/icp.hpp"
 #include "rpk/registration/registration_target.hpp"
 #include "rpk/search/kd_tree.hpp"
@@ -310,8 +311,12 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
     model_refinement.icp.max_correspondence_distance = std::max(s.icp_start_distance * m.diameter, 3.0 * vs.voxel_size);
     model_refinement.icp.distance_shrink_factor = s.icp_distance_shrink;
     model_refinement.icp.min_correspondence_distance = 3.0 * vs.voxel_size;
+    // ICP holds neither a solid of revolution along its axis nor a flat part within its plane: slide searches.
     const Eigen::Vector3d axis_direction = axis ? axis->direction : Eigen::Vector3d::UnitZ();
     if (axis && s.axial_search) model_refinement.axis = &axis_direction;
+    const PrincipalAxes pa = principal_axes(m.cloud);
+    const Eigen::Vector3d flat_normal = pa.axes.col(0);
+    if (!axis && s.planar_search && pa.variances(0) < 0.0625 * pa.variances(2)) model_refinement.plane_normal = &flat_normal;
     for (auto& d : internal::refine_hypotheses(m.cloud, m.name, int(mi), hypotheses, scoring_scene, model_refinement, s.parallel.num_threads))
       candidates.push_back(std::move(d));
     result.refinement_seconds += stage.seconds();

@@ -159,15 +159,17 @@ TEST(VectorPairDetection, VotingCellsGrowWithTheScene) {
   expect_every_part_found_and_none_wrong(r);
 }
 
-// Medium bin, seed 1 (flanges and hex nuts), vector pairs alone: a flange lying flat between the others was
-// outvoted in the first pass (4 of 5 flanges). The second look (DetectSettings::second_look_gate), on the
-// scene without what the first pass's verified detections explain, finds it: every visible part, none wrong.
+// Medium bin, seed 34 (flanges and hex nuts), vector pairs alone: the first pass finds 5 of 8 visible parts.
+// The second look (DetectSettings::second_look_gate), on the scene without what the first pass's verified
+// detections explain, finds the rest: every visible part, none wrong. (Seed 1, where a flange lying flat
+// between the others was outvoted in the first pass, needs it no more since flat parts are slid within their
+// plane.)
 TEST(VectorPairDetection, SecondLookFindsWhatTheFirstPassLeft) {
-  const auto r = evaluate_medium_flange_nut_bin(1);
+  const auto r = evaluate_medium_flange_nut_bin(34);
   expect_every_part_found_and_none_wrong(r);
   DetectSettings one_pass;
   one_pass.second_look_gate = 0.0;
-  const auto once = evaluate_medium_flange_nut_bin(1, one_pass);
+  const auto once = evaluate_medium_flange_nut_bin(34, one_pass);
   EXPECT_EQ(once.instances, r.instances);
   EXPECT_LT(once.found, r.found) << once.per_scene.front();
 }
@@ -214,6 +216,20 @@ TEST(VectorPairDetection, SolidsOfRevolutionAreSlidAlongTheirAxis) {
   fixed.axial_search = false;
   const auto off = evaluate_medium_bin(17, {"stepped_shaft"}, fixed);
   EXPECT_LE(off.found, r.found - 3) << off.per_scene.front();
+}
+
+// Medium bin, seed 79 (flanges and hex nuts), vector pairs alone: ICP left flange poses several mm to 40 mm
+// off within their plane, and 2 of 6 visible parts were found (3 of 4 detections correct). Slid within the
+// plane to the best-supported offset (DetectSettings::planar_search): 5 of 6, none wrong.
+TEST(VectorPairDetection, FlatPartsAreSlidWithinTheirPlane) {
+  const auto r = evaluate_medium_flange_nut_bin(79);
+  ASSERT_EQ(r.instances, 6) << r.per_scene.front();
+  EXPECT_GE(r.found, 5) << r.per_scene.front();
+  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+  DetectSettings fixed;
+  fixed.planar_search = false;
+  const auto off = evaluate_medium_flange_nut_bin(79, fixed);
+  EXPECT_LE(off.found, 3) << off.per_scene.front();
 }
 
 // The evaluation takes any detector: one that reports every instance at its true pose scores 1 / 1,

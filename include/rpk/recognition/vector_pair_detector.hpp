@@ -44,6 +44,9 @@ struct DetectSettings {
   /// A refined pose of a model with an axis of revolution is slid along the axis to where the most of its
   /// points are supported (internal::RefinementSettings::axis): ICP does not hold a cylinder along its axis.
   bool axial_search = true;
+  /// Likewise a flat model (its thinnest principal axis under a quarter of its widest, in standard deviation:
+  /// the flange) is slid within its plane (internal::RefinementSettings::plane_normal).
+  bool planar_search = true;
   int max_hypotheses = 25;          ///< clusters verified per model, at least ...
   /// ... this x (scene points / model points) (both on the scene's voxel grid: how many parts' worth of
   /// surface the scene holds), at most 4 x max_hypotheses. A bin of 15 parts needs more clusters per model

@@ -58,6 +58,33 @@ Isometry3d slid_along_axis(const PointCloud& model, const PointCloud& points, co
   return slid;
 }
 
+// T moved within the plane normal to `normal` (model frame) to the offset where `points` are supported most:
+// a grid of 3 gates over a quarter of the model's radius each way, then one of 1 gate over 3 gates around
+// the best; T itself when no offset does better.
+Isometry3d slid_in_plane(const PointCloud& model, const PointCloud& points, const Isometry3d& T, const Eigen::Vector3d& normal,
+                         const ScoringScene& scene, const SupportSettings& s) {
+  const Eigen::Vector3d u = normal.unitOrthogonal(), v = normal.cross(u);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : model.positions) mean += p.cast<double>();
+  mean /= double(std::max<std::size_t>(1, model.size()));
+  double extent = 0.0;  // the model's radius about its mean
+  for (const auto& p : model.positions) extent = std::max(extent, (p.cast<double>() - mean).norm());
+  int best = facing_support(points, T, scene.tree, scene.cloud, s).supported;
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();
+  auto search = [&](Eigen::Vector3d centre, double reach, double step) {
+    for (double a = -reach; a <= reach + 1e-12; a += step)
+      for (double b = -reach; b <= reach + 1e-12; b += step) {
+        const Eigen::Vector3d o = centre + a * u + b * v;
+        if (o.isApprox(at)) continue;
+        const int n = facing_support(points, T * Eigen::Translation3d(o), scene.tree, scene.cloud, s).supported;
+        if (n > best) best = n, at = o;
+      }
+  };
+  search(Eigen::Vector3d::Zero(), 0.25 * extent, 3.0 * s.gate);
+  search(at, 3.0 * s.gate, s.gate);
+  return T * Eigen::Translation3d(at);
+}
+
 }  // namespace
 
 bool refine_hypothesis(const PointCloud& model, const Isometry3d& T0, const ScoringScene& scene, const RefinementSettings& s,
@@ -115,8 +142,9 @@ bool refine_hypothesis(const PointCloud& model, const Isometry3d& T0, const Scor
     icp = registration::icp(select(model, evenly(std::size_t(std::max(0, s.fine_points)))), scene.target, fine);
     if (is_finite(icp.T_target_source)) T = orthonormalized(icp.T_target_source);
   }
-  if (s.axis && s.support.gate > 0.0f) {
-    const Isometry3d slid = slid_along_axis(model, coarse, T, *s.axis, scene, s.support);
+  if ((s.axis || s.plane_normal) && s.support.gate > 0.0f) {
+    const Isometry3d slid = s.axis ? slid_along_axis(model, coarse, T, *s.axis, scene, s.support)
+                                   : slid_in_plane(model, coarse, T, *s.plane_normal, scene, s.support);
     if (!slid.isApprox(T)) {
       registration::IcpSettings again = is;
       again.initial_guess = slid;

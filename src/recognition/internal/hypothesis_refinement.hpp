@@ -75,6 +75,11 @@ struct RefinementSettings {
   /// off. After ICP the pose is slid along the axis, over the model's extent along it in steps of the support
   /// gate, to the offset with the most supported points, and ICP runs once more from there.
   const Eigen::Vector3d* axis = nullptr;
+  /// Unit normal of a flat model's plane (model frame), or null (used when `axis` is null). On a flat face
+  /// ICP does not hold a part within its plane either: vector-pair poses of flanges stayed 3-40 mm off in
+  /// their plane, with 7-16 % of their points on the part. The pose is slid within that plane, coarse then
+  /// fine, to the offset with the most supported points, and ICP runs once more from there.
+  const Eigen::Vector3d* plane_normal = nullptr;
 };
 
 /// What every detector derives from its own settings (inlier_distance in scene voxels, inlier_normal_angle,
