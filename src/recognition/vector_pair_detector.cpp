@@ -86,22 +86,32 @@ struct MatchingPass {
   std::vector<Detection> candidates;
 };
 
-// Each model's axis of revolution (DetectSettings::symmetry_tolerance), through the origin of its centroid
-// frame's coordinates (the frame votes are poses of); none when it has none or the test is off.
-std::vector<std::optional<internal::SymmetryAxis>> symmetry_axes(const std::vector<VectorPairModel>& models, const DetectSettings& s) {
-  std::vector<std::optional<internal::SymmetryAxis>> out;
+// What the matching passes need of each model's shape, found once per detect call.
+struct ModelShape {
+  /// Axis of revolution (DetectSettings::symmetry_tolerance), through the origin of its centroid frame's
+  /// coordinates (the frame votes are poses of); none when it has none or the test is off.
+  std::optional<internal::SymmetryAxis> axis;
+  /// Normal of a flat model's plane (model frame; DetectSettings::planar_search), for a model without an axis.
+  std::optional<Eigen::Vector3d> plane_normal;
+};
+
+std::vector<ModelShape> model_shapes(const std::vector<VectorPairModel>& models, const DetectSettings& s) {
+  std::vector<ModelShape> out;
   for (const auto& m : models) {
-    out.push_back(s.symmetry_tolerance > 0.0 ? internal::rotation_symmetry_axis(m.cloud, float(s.symmetry_tolerance * m.diameter))
-                                             : std::nullopt);
-    if (out.back()) out.back()->point -= m.centroid.cast<double>();
+    ModelShape shape;
+    if (s.symmetry_tolerance > 0.0) shape.axis = internal::rotation_symmetry_axis(m.cloud, float(s.symmetry_tolerance * m.diameter));
+    if (shape.axis) shape.axis->point -= m.centroid.cast<double>();
+    const PrincipalAxes pa = principal_axes(m.cloud);
+    if (!shape.axis && pa.variances(0) < 0.0625 * pa.variances(2)) shape.plane_normal = pa.axes.col(0);
+    out.push_back(shape);
   }
   return out;
 }
 
-// One matching pass (`axes`: symmetry_axes of the models). With `pass`, the candidates and the scene go there
+// One matching pass (`shapes`: model_shapes of the models). With `pass`, the candidates and the scene go there
 // unselected; else they are selected (verification, NMS, pick list) into the result.
 DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPairModel>& models, const DetectSettings& s,
-                         const std::vector<std::optional<internal::SymmetryAxis>>& axes, MatchingPass* pass) {
+                         const std::vector<ModelShape>& shapes, MatchingPass* pass) {
   Timer timer;
   if (models.empty()) throw InvalidArgument("detect: no models given");
   const PointCloud finite = remove_non_finite(scene_in);
@@ -264,7 +274,7 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
           for (int dz = -1; dz <= 1; ++dz) keep_cell[{ranked[k].second.x + dx, ranked[k].second.y + dy, ranked[k].second.z + dz}] = 1;
     // A solid of revolution: each vote turned about the axis to one canonical pose of its family, so that one
     // part's votes form one cluster (DetectSettings::symmetry_tolerance).
-    const std::optional<internal::SymmetryAxis>& axis = axes[mi];
+    const std::optional<internal::SymmetryAxis>& axis = shapes[mi].axis;
     const Eigen::Vector3d sensor = s.sensor_position.cast<double>();
     std::vector<internal::PoseVote> votes;
     for (const auto& v : per_ref)
@@ -312,11 +322,8 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
     model_refinement.icp.distance_shrink_factor = s.icp_distance_shrink;
     model_refinement.icp.min_correspondence_distance = 3.0 * vs.voxel_size;
     // ICP holds neither a solid of revolution along its axis nor a flat part within its plane: slide searches.
-    const Eigen::Vector3d axis_direction = axis ? axis->direction : Eigen::Vector3d::UnitZ();
-    if (axis && s.axial_search) model_refinement.axis = &axis_direction;
-    const PrincipalAxes pa = principal_axes(m.cloud);
-    const Eigen::Vector3d flat_normal = pa.axes.col(0);
-    if (!axis && s.planar_search && pa.variances(0) < 0.0625 * pa.variances(2)) model_refinement.plane_normal = &flat_normal;
+    if (axis && s.axial_search) model_refinement.axis = &axis->direction;
+    if (shapes[mi].plane_normal && s.planar_search) model_refinement.plane_normal = &*shapes[mi].plane_normal;
     for (auto& d : internal::refine_hypotheses(m.cloud, m.name, int(mi), hypotheses, scoring_scene, model_refinement, s.parallel.num_threads))
       candidates.push_back(std::move(d));
     result.refinement_seconds += stage.seconds();
@@ -340,11 +347,11 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
 
 DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<VectorPairModel>& models,
                                  const DetectSettings& s) {
-  const auto axes = symmetry_axes(models, s);
-  if (!s.verify_hypotheses || !(s.second_look_gate > 0.0)) return detect_once(scene_in, models, s, axes, nullptr);
+  const auto shapes = model_shapes(models, s);
+  if (!s.verify_hypotheses || !(s.second_look_gate > 0.0)) return detect_once(scene_in, models, s, shapes, nullptr);
   Timer timer;
   MatchingPass first;
-  DetectResult result = detect_once(scene_in, models, s, axes, &first);
+  DetectResult result = detect_once(scene_in, models, s, shapes, &first);
   if (first.scene.size() < 10) return result;  // too few points after downsampling: the message says so
   const std::vector<internal::SelectionModel> selection = internal::selection_models(models);
   const internal::SelectionSettings ss = internal::selection_settings(s);
@@ -365,7 +372,7 @@ DetectResult detect_vector_pairs(const PointCloud& scene_in, const std::vector<V
       DetectSettings again = s;
       if (!again.floor.allFinite()) again.floor = result.floor;
       MatchingPass second;
-      const DetectResult r = detect_once(rest, models, again, axes, &second);
+      const DetectResult r = detect_once(rest, models, again, shapes, &second);
       internal::append_well_supported(second.candidates, 0, explaining, s.second_look_support, first.candidates);
       internal::add_search_counters(result, r);
     }
