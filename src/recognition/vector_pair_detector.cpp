@@ -5,6 +5,7 @@
 // model points facing the sensor (Eq. 2.15-2.17), ICP refinement (rpk::registration::icp), NMS.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -22,13 +23,13 @@
 #include "internal/sphere_shell.hpp"
 #include "internal/strided_indices.hpp"
 #include "rpk/core/error.hpp"
+#include "rpk/core/principal_axes.hpp"
 #include "rpk/core/random.hpp"
 #include "rpk/core/timer.hpp"
 #include "rpk/features/normals.hpp"
 #include "rpk/features/voxel_downsample.hpp"
 #include "rpk/recognition/hypothesis_verification.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
-#include "rpk/core/principal_axes.hpp"
 #include "rpk/registration/icp.hpp"
 #include "rpk/registration/registration_target.hpp"
 #include "rpk/search/kd_tree.hpp"
@@ -93,6 +94,7 @@ struct ModelShape {
   std::optional<internal::SymmetryAxis> axis;
   /// Normal of a flat model's plane (model frame; DetectSettings::planar_search), for a model without an axis.
   std::optional<Eigen::Vector3d> plane_normal;
+  double slide_reach = 0.0;  ///< internal::RefinementSettings::slide_reach for the axis or the plane
 };
 
 std::vector<ModelShape> model_shapes(const std::vector<VectorPairModel>& models, const DetectSettings& s) {
@@ -100,9 +102,22 @@ std::vector<ModelShape> model_shapes(const std::vector<VectorPairModel>& models,
   for (const auto& m : models) {
     ModelShape shape;
     if (s.symmetry_tolerance > 0.0) shape.axis = internal::rotation_symmetry_axis(m.cloud, float(s.symmetry_tolerance * m.diameter));
-    if (shape.axis) shape.axis->point -= m.centroid.cast<double>();
     const PrincipalAxes pa = principal_axes(m.cloud);
-    if (!shape.axis && pa.variances(0) < 0.0625 * pa.variances(2)) shape.plane_normal = pa.axes.col(0);
+    if (shape.axis) {
+      double lo = std::numeric_limits<double>::max(), hi = -lo;
+      for (const auto& p : m.cloud.positions) {
+        const double along = shape.axis->direction.dot(p.cast<double>());
+        lo = std::min(lo, along);
+        hi = std::max(hi, along);
+      }
+      shape.slide_reach = 0.5 * (hi - lo);
+      shape.axis->point -= m.centroid.cast<double>();
+    } else if (pa.variances(0) < 0.0625 * pa.variances(2)) {
+      shape.plane_normal = pa.axes.col(0);
+      double radius = 0.0;
+      for (const auto& p : m.cloud.positions) radius = std::max(radius, (p.cast<double>() - pa.mean).norm());
+      shape.slide_reach = 0.25 * radius;
+    }
     out.push_back(shape);
   }
   return out;
@@ -324,6 +339,7 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
     // ICP holds neither a solid of revolution along its axis nor a flat part within its plane: slide searches.
     if (axis && s.axial_search) model_refinement.axis = &axis->direction;
     if (shapes[mi].plane_normal && s.planar_search) model_refinement.plane_normal = &*shapes[mi].plane_normal;
+    if (model_refinement.axis || model_refinement.plane_normal) model_refinement.slide_reach = shapes[mi].slide_reach;
     for (auto& d : internal::refine_hypotheses(m.cloud, m.name, int(mi), hypotheses, scoring_scene, model_refinement, s.parallel.num_threads))
       candidates.push_back(std::move(d));
     result.refinement_seconds += stage.seconds();

@@ -2,7 +2,7 @@
 // shared by detect_vector_pairs and detect_ppf (see hypothesis_refinement.hpp).
 #include "hypothesis_refinement.hpp"
 #include <cmath>
-#include <limits>
+#include <optional>
 #include "rpk/core/parallel.hpp"
 #include "strided_indices.hpp"
 
@@ -39,19 +39,14 @@ Support facing_support(const PointCloud& model, const Isometry3d& T, const KdTre
 namespace {
 
 // T moved along the model's `axis` (model frame) to the offset where `points` (model frame) are supported
-// most: offsets over half the model's extent along the axis each way, one support gate apart; T itself when
-// no offset does better.
-Isometry3d slid_along_axis(const PointCloud& model, const PointCloud& points, const Isometry3d& T, const Eigen::Vector3d& axis,
+// most: offsets up to `reach` each way, one support gate apart; T itself when no offset does better.
+Isometry3d slid_along_axis(const PointCloud& points, const Isometry3d& T, const Eigen::Vector3d& axis, double reach,
                            const ScoringScene& scene, const SupportSettings& s) {
-  const Eigen::Vector3f a = axis.cast<float>();
-  float lo = std::numeric_limits<float>::max(), hi = -lo;
-  for (const auto& p : model.positions) lo = std::min(lo, a.dot(p)), hi = std::max(hi, a.dot(p));
-  const float reach = 0.5f * (hi - lo);
   int best = facing_support(points, T, scene.tree, scene.cloud, s).supported;
   Isometry3d slid = T;
-  for (float d = -reach; d <= reach; d += s.gate) {
-    if (std::abs(d) < 0.5f * s.gate) continue;
-    const Isometry3d Td = T * Eigen::Translation3d(double(d) * axis);
+  for (double d = -reach; d <= reach; d += s.gate) {
+    if (std::abs(d) < 0.5 * s.gate) continue;
+    const Isometry3d Td = T * Eigen::Translation3d(d * axis);
     const int n = facing_support(points, Td, scene.tree, scene.cloud, s).supported;
     if (n > best) best = n, slid = Td;
   }
@@ -59,28 +54,23 @@ Isometry3d slid_along_axis(const PointCloud& model, const PointCloud& points, co
 }
 
 // T moved within the plane normal to `normal` (model frame) to the offset where `points` are supported most:
-// a grid of 3 gates over a quarter of the model's radius each way, then one of 1 gate over 3 gates around
-// the best; T itself when no offset does better.
-Isometry3d slid_in_plane(const PointCloud& model, const PointCloud& points, const Isometry3d& T, const Eigen::Vector3d& normal,
+// a grid of 3 gates up to `reach` each way, then one of 1 gate over 3 gates around the best; T itself when no
+// offset does better.
+Isometry3d slid_in_plane(const PointCloud& points, const Isometry3d& T, const Eigen::Vector3d& normal, double reach,
                          const ScoringScene& scene, const SupportSettings& s) {
   const Eigen::Vector3d u = normal.unitOrthogonal(), v = normal.cross(u);
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : model.positions) mean += p.cast<double>();
-  mean /= double(std::max<std::size_t>(1, model.size()));
-  double extent = 0.0;  // the model's radius about its mean
-  for (const auto& p : model.positions) extent = std::max(extent, (p.cast<double>() - mean).norm());
   int best = facing_support(points, T, scene.tree, scene.cloud, s).supported;
   Eigen::Vector3d at = Eigen::Vector3d::Zero();
-  auto search = [&](Eigen::Vector3d centre, double reach, double step) {
-    for (double a = -reach; a <= reach + 1e-12; a += step)
-      for (double b = -reach; b <= reach + 1e-12; b += step) {
+  auto search = [&](Eigen::Vector3d centre, double half, double step) {
+    for (double a = -half; a <= half + 1e-12; a += step)
+      for (double b = -half; b <= half + 1e-12; b += step) {
         const Eigen::Vector3d o = centre + a * u + b * v;
         if (o.isApprox(at)) continue;
         const int n = facing_support(points, T * Eigen::Translation3d(o), scene.tree, scene.cloud, s).supported;
         if (n > best) best = n, at = o;
       }
   };
-  search(Eigen::Vector3d::Zero(), 0.25 * extent, 3.0 * s.gate);
+  search(Eigen::Vector3d::Zero(), reach, 3.0 * s.gate);
   search(at, 3.0 * s.gate, s.gate);
   return T * Eigen::Translation3d(at);
 }
@@ -133,30 +123,30 @@ bool refine_hypothesis(const PointCloud& model, const Isometry3d& T0, const Scor
       icp = registration::icp(coarse, scene.target, rest);
       if (is_finite(icp.T_target_source)) T = orthonormalized(icp.T_target_source);
     }
-    if (coarse_score_low(T)) return false;
+  }
+  // fine_iterations at the final gate on at most fine_points facing points, from `from`: T when it converges.
+  std::optional<PointCloud> fine_points;
+  auto refine_finely = [&](const Isometry3d& from) {
+    if (!fine_points) fine_points = select(model, evenly(std::size_t(std::max(0, s.fine_points))));
     registration::IcpSettings fine = is;
-    fine.initial_guess = T;
+    fine.initial_guess = from;
     fine.max_correspondence_distance = gate_after(is.max_iterations);
     fine.distance_shrink_factor = 1.0;
     fine.max_iterations = s.fine_iterations;
-    icp = registration::icp(select(model, evenly(std::size_t(std::max(0, s.fine_points)))), scene.target, fine);
-    if (is_finite(icp.T_target_source)) T = orthonormalized(icp.T_target_source);
-  }
-  if ((s.axis || s.plane_normal) && s.support.gate > 0.0f) {
-    const Isometry3d slid = s.axis ? slid_along_axis(model, coarse, T, *s.axis, scene, s.support)
-                                   : slid_in_plane(model, coarse, T, *s.plane_normal, scene, s.support);
-    if (!slid.isApprox(T)) {
-      registration::IcpSettings again = is;
-      again.initial_guess = slid;
-      again.max_correspondence_distance = gate_after(is.max_iterations);
-      again.distance_shrink_factor = 1.0;
-      again.max_iterations = std::max(1, s.fine_iterations);
-      const auto r = registration::icp(select(model, evenly(std::size_t(std::max(0, s.fine_points)))), scene.target, again);
-      if (is_finite(r.T_target_source)) {
-        T = orthonormalized(r.T_target_source);
-        icp = r;
-      }
+    const auto r = registration::icp(*fine_points, scene.target, fine);
+    if (is_finite(r.T_target_source)) {
+      T = orthonormalized(r.T_target_source);
+      icp = r;
     }
+  };
+  if (two_stage) {
+    if (coarse_score_low(T)) return false;
+    refine_finely(T);
+  }
+  if (s.slide_reach > 0.0 && (s.axis || s.plane_normal) && s.support.gate > 0.0f) {
+    const Isometry3d slid = s.axis ? slid_along_axis(coarse, T, *s.axis, s.slide_reach, scene, s.support)
+                                   : slid_in_plane(coarse, T, *s.plane_normal, s.slide_reach, scene, s.support);
+    if (!slid.isApprox(T)) refine_finely(slid);
   }
   Support s1 = facing_support(model, T, scene.tree, scene.cloud, s.support);
   if (s.keep_initial_if_better) {

@@ -72,7 +72,7 @@ struct RefinementSettings {
   double coarse_reject_fraction = 0.5;
   /// Unit axis of revolution of the model (model frame), or null. Where a solid of revolution is a plain
   /// cylinder ICP does not hold it along its axis, and cluster poses of a stepped shaft lay a step (12-25 mm)
-  /// off. After ICP the pose is slid along the axis, over the model's extent along it in steps of the support
+  /// off. After ICP the pose is slid along the axis, up to slide_reach each way in steps of the support
   /// gate, to the offset with the most supported points, and ICP runs once more from there.
   const Eigen::Vector3d* axis = nullptr;
   /// Unit normal of a flat model's plane (model frame), or null (used when `axis` is null). On a flat face
@@ -80,6 +80,9 @@ struct RefinementSettings {
   /// their plane, with 7-16 % of their points on the part. The pose is slid within that plane, coarse then
   /// fine, to the offset with the most supported points, and ICP runs once more from there.
   const Eigen::Vector3d* plane_normal = nullptr;
+  /// [model unit] how far the slide reaches each way (along the axis, or along both directions of the plane);
+  /// 0 = no slide. Per model: half its extent along the axis, a quarter of its radius in the plane.
+  double slide_reach = 0.0;
 };
 
 /// What every detector derives from its own settings (inlier_distance in scene voxels, inlier_normal_angle,
