@@ -13,6 +13,7 @@ rpk_add_module(recognition
     internal/detection_selection.cpp
     internal/explained_points.cpp
     internal/rotation_symmetry.cpp
+    internal/axis_seeds.cpp
     hypothesis_verification.cpp
     bin_evaluation.cpp
     ppf_feature.cpp

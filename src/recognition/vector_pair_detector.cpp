@@ -12,6 +12,7 @@
 #include <tuple>
 #include <unordered_map>
 #include "internal/scene_preparation.hpp"
+#include "internal/axis_seeds.hpp"
 #include "internal/bin_structure.hpp"
 #include "internal/detection_selection.hpp"
 #include "internal/explained_points.hpp"
@@ -123,6 +124,41 @@ std::vector<ModelShape> model_shapes(const std::vector<VectorPairModel>& models,
   return out;
 }
 
+// Candidates of every model with an axis of revolution on the axes of all such candidates so far
+// (internal/axis_seeds.hpp; DetectSettings::axis_seeds), refined like the matched ones (`refinements`).
+void add_axis_seeded_candidates(const std::vector<VectorPairModel>& models, const std::vector<ModelShape>& shapes,
+                                const internal::ScoringScene& scene, const std::vector<internal::RefinementSettings>& refinements,
+                                const DetectSettings& s, std::vector<Detection>& candidates) {
+  std::vector<internal::SymmetryAxis> model_frame_axes(models.size());
+  std::vector<const internal::SymmetryAxis*> axes(models.size(), nullptr);
+  double shortest = std::numeric_limits<double>::max();
+  for (std::size_t mi = 0; mi < models.size(); ++mi) {
+    if (!shapes[mi].axis) continue;
+    model_frame_axes[mi] = *shapes[mi].axis;
+    model_frame_axes[mi].point += models[mi].centroid.cast<double>();
+    axes[mi] = &model_frame_axes[mi];
+    shortest = std::min(shortest, shapes[mi].slide_reach);
+  }
+  if (shortest == std::numeric_limits<double>::max()) return;
+  internal::AxisLineSettings ls;
+  ls.max_distance = refinements[0].support.gate;
+  ls.max_along = shortest;  // half the shortest such part: one part's candidates a step apart are one line
+  const std::vector<internal::AxisLine> lines = internal::candidate_axis_lines(candidates, axes, ls);
+  for (std::size_t mi = 0; mi < models.size(); ++mi) {
+    if (!axes[mi]) continue;
+    const VectorPairModel& m = models[mi];
+    internal::SupportSettings wide = refinements[mi].support;
+    wide.gate *= 2.0f;
+    // About as many facing points as ICP's coarse stage takes: about half of a part faces the sensor.
+    const std::size_t k = s.icp_coarse_points > 0 ? 2 * std::size_t(s.icp_coarse_points) : m.cloud.size();
+    const PointCloud points = select(m.cloud, internal::strided_indices(m.cloud.size(), k));
+    // The line may pass anywhere through the part: the slide reaches its whole extent each way.
+    const auto hypotheses = internal::axis_seed_hypotheses(points, *axes[mi], 2.0 * shapes[mi].slide_reach, lines, scene, wide);
+    for (auto& d : internal::refine_hypotheses(m.cloud, m.name, int(mi), hypotheses, scene, refinements[mi], s.parallel.num_threads))
+      candidates.push_back(std::move(d));
+  }
+}
+
 // One matching pass (`shapes`: model_shapes of the models). With `pass`, the candidates and the scene go there
 // unselected; else they are selected (verification, NMS, pick list) into the result.
 DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPairModel>& models, const DetectSettings& s,
@@ -198,6 +234,7 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
 
   result.preparation_seconds = timer.seconds();
   std::vector<Detection> candidates;
+  std::vector<internal::RefinementSettings> refinements(models.size(), refinement);
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
     Timer stage;
     const VectorPairModel& m = models[mi];
@@ -337,11 +374,20 @@ DetectResult detect_once(const PointCloud& scene_in, const std::vector<VectorPai
     model_refinement.icp.distance_shrink_factor = s.icp_distance_shrink;
     model_refinement.icp.min_correspondence_distance = 3.0 * vs.voxel_size;
     // ICP holds neither a solid of revolution along its axis nor a flat part within its plane: slide searches.
-    if (axis && s.axial_search) model_refinement.axis = &axis->direction;
+    if (axis && s.axial_search) {
+      model_refinement.axis = &axis->direction;
+      model_refinement.slide_before_icp = true;
+    }
     if (shapes[mi].plane_normal && s.planar_search) model_refinement.plane_normal = &*shapes[mi].plane_normal;
     if (model_refinement.axis || model_refinement.plane_normal) model_refinement.slide_reach = shapes[mi].slide_reach;
     for (auto& d : internal::refine_hypotheses(m.cloud, m.name, int(mi), hypotheses, scoring_scene, model_refinement, s.parallel.num_threads))
       candidates.push_back(std::move(d));
+    refinements[mi] = model_refinement;
+    result.refinement_seconds += stage.seconds();
+  }
+  if (s.axis_seeds && s.axial_search) {
+    Timer stage;
+    add_axis_seeded_candidates(models, shapes, scoring_scene, refinements, s, candidates);
     result.refinement_seconds += stage.seconds();
   }
 

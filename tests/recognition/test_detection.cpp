@@ -218,6 +218,21 @@ TEST(VectorPairDetection, SolidsOfRevolutionAreSlidAlongTheirAxis) {
   EXPECT_LE(off.found, r.found - 3) << off.per_scene.front();
 }
 
+// Medium bin, seed 1, shafts and stepped shafts (`--types shaft,stepped_shaft --preset medium --first-seed 1
+// --method vp`): the stepped shafts' own matches lay a step off or end for end, and the shaft, matched on
+// their first two steps, explained them best; 9 of 15 found, 6 shafts reported on stepped shafts. Each axial
+// model also tried on the axis of every axial candidate (DetectSettings::axis_seeds): 15 of 15, none wrong.
+TEST(VectorPairDetection, StepwiseSolidsAreFoundOnTheAxesOfOtherCandidates) {
+  const auto r = evaluate_medium_bin(1, {"shaft", "stepped_shaft"});
+  ASSERT_EQ(r.instances, 15) << r.per_scene.front();
+  EXPECT_GE(r.found, 14) << r.per_scene.front();
+  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+  DetectSettings own;
+  own.axis_seeds = false;
+  const auto off = evaluate_medium_bin(1, {"shaft", "stepped_shaft"}, own);
+  EXPECT_LE(off.found, r.found - 4) << off.per_scene.front();
+}
+
 // Medium bin, seed 79 (flanges and hex nuts), vector pairs alone: ICP left flange poses several mm to 40 mm
 // off within their plane, and 2 of 6 visible parts were found (3 of 4 detections correct). Slid within the
 // plane to the best-supported offset (DetectSettings::planar_search): 5 of 6, none wrong.

@@ -44,6 +44,10 @@ struct DetectSettings {
   /// A refined pose of a model with an axis of revolution is slid along the axis to where the most of its
   /// points are supported (internal::RefinementSettings::axis): ICP does not hold a cylinder along its axis.
   bool axial_search = true;
+  /// With axial_search, every model with an axis of revolution is also tried on the scene axis of every
+  /// candidate of such a model, either way along it (internal/axis_seeds.hpp): a stepped shaft whose own
+  /// matches lay a step off or end for end, or missed it, is found on the axis of the shaft matched on it.
+  bool axis_seeds = true;
   /// Likewise a flat model (its thinnest principal axis under a quarter of its widest, in standard deviation:
   /// the flange) is slid within its plane (internal::RefinementSettings::plane_normal).
   bool planar_search = true;

@@ -36,10 +36,6 @@ Support facing_support(const PointCloud& model, const Isometry3d& T, const KdTre
   return out;
 }
 
-namespace {
-
-// T moved along the model's `axis` (model frame) to the offset where `points` (model frame) are supported
-// most: offsets up to `reach` each way, one support gate apart; T itself when no offset does better.
 Isometry3d slid_along_axis(const PointCloud& points, const Isometry3d& T, const Eigen::Vector3d& axis, double reach,
                            const ScoringScene& scene, const SupportSettings& s) {
   int best = facing_support(points, T, scene.tree, scene.cloud, s).supported;
@@ -52,6 +48,8 @@ Isometry3d slid_along_axis(const PointCloud& points, const Isometry3d& T, const 
   }
   return slid;
 }
+
+namespace {
 
 // T moved within the plane normal to `normal` (model frame) to the offset where `points` are supported most:
 // a grid of 3 gates up to `reach` each way, then one of 1 gate over 3 gates around the best; T itself when no
@@ -99,6 +97,12 @@ bool refine_hypothesis(const PointCloud& model, const Isometry3d& T0, const Scor
   is.initial_guess = T0;
   is.num_threads = 1;
   const PointCloud coarse = select(model, evenly(std::size_t(std::max(0, s.coarse_points))));
+  if (s.slide_before_icp && s.axis && s.slide_reach > 0.0 && s.support.gate > 0.0f) {
+    // A coarse pose a step off ICP only tilts further off; slid first, ICP starts on the right step.
+    SupportSettings wide = s.support;
+    wide.gate *= 2.0f;
+    is.initial_guess = slid_along_axis(coarse, T0, *s.axis, s.slide_reach, scene, wide);
+  }
   const bool two_stage = coarse.size() < facing.size();
   // The gate after k iterations of the schedule.
   auto gate_after = [&](int k) {

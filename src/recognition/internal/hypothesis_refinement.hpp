@@ -83,6 +83,10 @@ struct RefinementSettings {
   /// [model unit] how far the slide reaches each way (along the axis, or along both directions of the plane);
   /// 0 = no slide. Per model: half its extent along the axis, a quarter of its radius in the plane.
   double slide_reach = 0.0;
+  /// With `axis`, T0 is slid along it too (support gate x 2) before ICP. Cluster poses of stepped shafts lay
+  /// a step off and 2-5 degrees tilted; ICP from there tilted them further (a step edge pulls the axis) and
+  /// the slide after ICP, along the tilted axis, found no better offset.
+  bool slide_before_icp = false;
 };
 
 /// What every detector derives from its own settings (inlier_distance in scene voxels, inlier_normal_angle,
@@ -109,6 +113,11 @@ RefinementSettings refinement_settings_from(const DetectorSettings& s, float vox
 /// returns false (out untouched otherwise) when the hypothesis is rejected.
 bool refine_hypothesis(const PointCloud& model, const Isometry3d& T0, const ScoringScene& scene,
                        const RefinementSettings& settings, Detection& out);
+
+/// T moved along the model's `axis` (model frame) to the offset where `points` (model frame) are supported
+/// most under `s`: offsets up to `reach` each way, one support gate apart; T itself when no offset does better.
+Isometry3d slid_along_axis(const PointCloud& points, const Isometry3d& T, const Eigen::Vector3d& axis, double reach,
+                           const ScoringScene& scene, const SupportSettings& s);
 
 /// A clustered pose of one model and the votes behind it.
 struct Hypothesis {
