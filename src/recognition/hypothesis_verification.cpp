@@ -404,6 +404,7 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
     eligible[i] = out.visible_pixels[i] > 0 &&
                   double(out.explained_pixels[i]) >= s.min_explained_fraction * double(out.visible_pixels[i]) &&
                   out.explained_pixels[i] > 0;
+    if (double(out.conflict_pixels[i]) > s.max_conflict_fraction * double(out.visible_pixels[i])) eligible[i] = 0;
     if (s.floor.allFinite()) {
       const std::size_t mi = std::size_t(cands[i].model_index);
       if (diameters[mi] < 0.0) diameters[mi] = bounding_box(model_clouds[mi]).diagonal();

@@ -549,7 +549,9 @@ TEST(GrfSwitching, FlushAndBarelyVisiblePartsAreNotReported) {
 // Small bin of the whole catalogue, seed 46 (`rpk recognize eval --method auto --first-seed 46 --scenes 1`): a
 // hex nut and a thin nut lie flat (visibility 0.13 and 0.18), and a washer was reported on the top face of
 // each. The nuts' face matches (SwitchingModels::face_only, GRF models of the nuts) win that face in one more
-// verification, and both washers are dropped; the two true washers and the hex bolt stay.
+// verification, and both washers are dropped; the two true washers and the hex bolt stay. (Without the face
+// matches one of the two is now dropped anyway: a quarter of its pixels lie in front of the surface,
+// HypothesisVerificationSettings::max_conflict_fraction.)
 TEST(GrfSwitching, WashersOnNutsLyingFlatGiveWayToTheNutsFaceMatches) {
   sim::BinSettings bs = sim::bin_preset("small");
   bs.seed = 46;
@@ -583,7 +585,7 @@ TEST(GrfSwitching, WashersOnNutsLyingFlatGiveWayToTheNutsFaceMatches) {
   };
   const DetectResult with = detect_with_strategy_switching(bin.scan.cloud, models, s);
   const DetectResult plain = detect_with_strategy_switching(bin.scan.cloud, without, s);
-  EXPECT_EQ(washers(plain, false), 2);
+  EXPECT_EQ(washers(plain, false), 1);
   EXPECT_EQ(washers(with, false), 0);
   EXPECT_EQ(washers(with, true), 2);
   EXPECT_EQ(with.detections.size(), 3u);

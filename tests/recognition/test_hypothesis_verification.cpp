@@ -109,6 +109,25 @@ TEST(HypothesisVerification, OfTwoCollidingAcceptedPartsTheBetterStays) {
   EXPECT_EQ(internal::without_colliding(c, {0, 2}, {{0, 1}, {2, 3}}), (std::vector<int>{0, 2}));  // 1, 3 not accepted
 }
 
+// A box turned a right angle on its true place overhangs the floor: 0.29 of the pixels it shows lie in front of
+// the floor (conflicts), but it alone explains the rest of the true box's top face. It is not chosen
+// (max_conflict_fraction); the true pose, with few conflicts, is.
+TEST(HypothesisVerification, HypothesisLargelyInFrontOfTheSurfaceIsNotChosen) {
+  const Fixture f;
+  Isometry3d turned = f.truth[0];
+  turned.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix() * turned.linear();
+  const std::vector<Detection> c{f.candidate(turned), f.candidate(f.truth[1])};
+  HypothesisVerificationSettings any = settings();
+  any.max_conflict_fraction = 1.0;
+  const auto r = verify_hypotheses(f.scene, c, {f.model}, any);
+  ASSERT_GT(r.conflict_pixels[0], settings().max_conflict_fraction * r.visible_pixels[0]);
+  EXPECT_EQ(r.accepted, (std::vector<int>{0, 1}));
+  EXPECT_EQ(verify_hypotheses(f.scene, c, {f.model}, settings()).accepted, (std::vector<int>{1}));
+  const auto truth = verify_hypotheses(f.scene, {f.candidate(f.truth[0]), f.candidate(f.truth[1])}, {f.model}, settings());
+  EXPECT_EQ(truth.accepted, (std::vector<int>{0, 1}));
+  EXPECT_LT(truth.conflict_pixels[0], 0.1 * truth.visible_pixels[0]);
+}
+
 // Splats: a model on a 4 mm grid (2.4 pixels here) explains most of the pixels a dense one does. One pixel
 // per point, it covers a fifth of its face, and a duplicate of it shares few pixels with the original.
 TEST(HypothesisVerification, SparseModelExplainsItsWholeFace) {

@@ -29,6 +29,11 @@ struct HypothesisVerificationSettings {
   /// than the shaft itself and was chosen (2 small bins of the whole catalogue in 100).
   double unmeasured_weight = 0.2;
   double min_explained_fraction = 0.2;  ///< a chosen hypothesis must explain this share of its visible pixels alone
+  /// A hypothesis with more of its visible pixels in conflict (in front of the measured surface) is not chosen.
+  /// A true pose has few: in 20 medium bins of the whole catalogue at most 0.23 of them (a thin nut), the median
+  /// 0.03-0.15 by part. A washer on a pipe elbow's end or an L-bracket's edge had 0.3-0.5, and explained enough
+  /// pixels no other part did to be chosen all the same: 30 of 53 wrong detections in 50 bins were washers.
+  double max_conflict_fraction = 0.25;
   /// Inner spheres may interpenetrate by this fraction of their radius. With splat gaps filled a flange's true
   /// pose beats one turned over 10 mm lower, and its inner spheres then reach 0.1 into those of the flange
   /// leaning on it (medium seed 16; at 0.1 vector pairs alone on medium flanges and hex nuts fell to 0.935).
