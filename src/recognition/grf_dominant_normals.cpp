@@ -6,7 +6,9 @@
 #include <cmath>
 #include <numeric>
 #include <string>
+#include "internal/rotation_symmetry.hpp"
 #include "rpk/core/error.hpp"
+#include "rpk/features/voxel_downsample.hpp"
 #include "rpk/recognition/grf_strategy.hpp"
 #include "rpk/sim/mesh_tools.hpp"
 
@@ -66,6 +68,21 @@ std::vector<NormalCluster> cluster_triangle_normals(const TriangleMesh& mesh, do
   return out;
 }
 
+namespace {
+
+// As the detectors judge a trained model (internal/rotation_symmetry.hpp): surface points on a grid of 0.02 x
+// the diameter, turned about each principal axis, stay within 0.03 x the diameter.
+bool is_solid_of_revolution(const TriangleMesh& mesh) {
+  const PointCloud dense = sim::sample_surface(mesh, 40000, 3);
+  const float diameter = bounding_box(dense).diagonal();
+  VoxelDownsampleSettings vs;
+  vs.voxel_size = 0.02f * diameter;
+  vs.mode = VoxelDownsampleMode::nearest_to_centroid;
+  return internal::rotation_symmetry_axis(voxel_downsample(dense, vs).cloud, 0.03f * diameter).has_value();
+}
+
+}  // namespace
+
 DominantNormalResult dominant_normal_rate(const TriangleMesh& mesh_in, const DominantNormalSettings& s) {
   if (mesh_in.empty()) throw InvalidArgument("dominant_normal_rate: the mesh has no triangles");
   if (s.dominant_clusters < 1)
@@ -81,6 +98,7 @@ DominantNormalResult dominant_normal_rate(const TriangleMesh& mesh_in, const Dom
   r.rate = dominant / r.total_area;
   r.use_grf = r.rate >= s.grf_threshold;
   r.face_only_grf = !r.use_grf && r.rate >= s.face_threshold;
+  r.also_vector_pairs = r.use_grf && s.vector_pairs_for_revolution && is_solid_of_revolution(mesh);
   return r;
 }
 

@@ -66,13 +66,18 @@ TEST(CliRecognizeGrf, StrategyPrintsCatalogueRates) {
   const auto j = nlohmann::json::parse(s.out);
   ASSERT_EQ(j["models"].size(), sim::builtin_part_names().size());
   std::map<std::string, std::string> choice;
+  std::map<std::string, bool> also_vp;
   for (const auto& m : j["models"]) {
     EXPECT_GE(m["dominant_normal_rate"].get<double>(), 0.0);
     EXPECT_LE(m["dominant_normal_rate"].get<double>(), 1.0);
     choice[m["model"]] = m["strategy"];
+    also_vp[m["model"]] = m["also_vector_pairs"];
   }
   EXPECT_EQ(choice["l_bracket"], "grf");
   EXPECT_EQ(choice["pipe_elbow"], "vp");
+  EXPECT_EQ(choice["washer"], "grf");
+  EXPECT_TRUE(also_vp["washer"]);  // a solid of revolution: standing on its rim it is matched by vector pairs
+  EXPECT_FALSE(also_vp["flange"]);
   auto all = test::run_rpk({"recognize", "strategy", "--threshold", "0", "--json"});
   ASSERT_EQ(all.exit_code, 0) << all.err;
   for (const auto& m : nlohmann::json::parse(all.out)["models"]) EXPECT_EQ(m["strategy"], "grf");

@@ -105,6 +105,11 @@ TEST(GrfStrategy, DominantNormalRateOfBoxVsSphere) {
   EXPECT_TRUE(dominant_normal_rate(sim::make_l_bracket()).use_grf);
   EXPECT_TRUE(dominant_normal_rate(sim::make_flange()).use_grf);
   EXPECT_FALSE(dominant_normal_rate(sim::make_pipe_elbow()).use_grf);
+  // Of the plane-like parts the washer, a solid of revolution, is matched by vector pairs too.
+  EXPECT_FALSE(dominant_normal_rate(sim::make_flange()).also_vector_pairs);
+  EXPECT_TRUE(dominant_normal_rate(sim::make_washer()).also_vector_pairs);
+  EXPECT_FALSE(dominant_normal_rate(sim::make_l_bracket()).also_vector_pairs);
+  EXPECT_FALSE(dominant_normal_rate(sim::make_pipe_elbow()).also_vector_pairs);
 }
 
 TEST(GrfTraining, LBracketFacesAndEdges) {
@@ -590,6 +595,56 @@ TEST(GrfSwitching, WashersOnNutsLyingFlatGiveWayToTheNutsFaceMatches) {
   EXPECT_EQ(washers(with, true), 2);
   EXPECT_EQ(with.detections.size(), 3u);
   EXPECT_EQ(with.pick_order.size(), with.detections.size());
+}
+
+// Medium bin of the whole catalogue, seed 1 (`rpk recognize eval --method auto --preset medium --first-seed 1
+// --scenes 1`): a washer stands on its rim (visibility 0.45), its faces seen at a grazing angle, and GRF does not
+// match it. With a vector-pair model of the washer as well (DominantNormalResult::also_vector_pairs)
+// it is found, and no wrong washer comes with it.
+TEST(GrfSwitching, WasherStandingOnItsRimIsFoundByVectorPairs) {
+  sim::BinSettings bs = sim::bin_preset("medium");
+  bs.seed = 1;
+  const sim::BinScene bin = sim::simulate_bin(bs);
+  SwitchingModels models;
+  for (const std::string& type : sim::builtin_part_names()) {
+    if (std::none_of(bin.parts.begin(), bin.parts.end(), [&](const sim::BinPart& p) { return p.type == type; })) continue;
+    const TriangleMesh mesh = sim::builtin_part(type).mesh;
+    const DominantNormalResult rate = dominant_normal_rate(mesh);
+    if (rate.use_grf) models.grf.push_back(train_grf_model(mesh, type));
+    if (!rate.use_grf || rate.also_vector_pairs) models.vector_pairs.push_back(train_vector_pair_model(mesh, type));
+    if (rate.face_only_grf) models.face_only.push_back(train_grf_model(mesh, type));
+  }
+  SwitchingModels grf_only = models;
+  std::erase_if(grf_only.vector_pairs, [](const VectorPairModel& m) { return m.name == "washer"; });
+  ASSERT_EQ(grf_only.vector_pairs.size() + 1, models.vector_pairs.size());
+  SwitchingSettings s;
+  s.sensor_position = bin.T_scene_scanner.translation().cast<float>();
+  const GrfModel* washer = nullptr;
+  for (const auto& m : models.grf)
+    if (m.name == "washer") washer = &m;
+  ASSERT_NE(washer, nullptr);
+  const auto standing = std::find_if(bin.parts.begin(), bin.parts.end(), [](const sim::BinPart& p) {
+    return p.type == "washer" && p.visibility > 0.4 && std::abs(p.T_scene_model.linear()(2, 2)) < 0.3;
+  });
+  ASSERT_NE(standing, bin.parts.end());
+  auto on_it = [&](const DetectResult& r) {
+    for (const auto& det : r.detections)
+      if (det.model == "washer" && adds_error(washer->cloud, det.T_scene_model, standing->T_scene_model) < 0.1 * washer->diameter)
+        return true;
+    return false;
+  };
+  auto wrong = [&](const DetectResult& r) {
+    int n = 0;
+    for (const auto& det : r.detections)
+      for (const auto& m : models.grf)
+        if (m.name == det.model && m.name == "washer") n += best_error(det, m.cloud, m.diameter, bin) >= 0.1;
+    return n;
+  };
+  const DetectResult with = detect_with_strategy_switching(bin.scan.cloud, models, s);
+  const DetectResult plain = detect_with_strategy_switching(bin.scan.cloud, grf_only, s);
+  EXPECT_FALSE(on_it(plain));
+  EXPECT_TRUE(on_it(with));
+  EXPECT_LE(wrong(with), wrong(plain));
 }
 
 // Points within the gate of a detected model's surface go, the rest stay: a box detected at a known pose

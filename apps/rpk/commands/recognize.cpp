@@ -188,10 +188,16 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
       const TriangleMesh mesh = io::read_mesh(p);
       const recognition::DominantNormalResult rate = recognition::dominant_normal_rate(mesh);
       const bool use_grf = o.method == "grf" || rate.use_grf;
+      const bool also_vp = o.method == "auto" && use_grf && rate.also_vector_pairs;
       if (use_grf) {
         sm.grf.push_back(recognition::train_grf_model(mesh, name));
         models.push_back({sm.grf.back().cloud, sm.grf.back().diameter});
-      } else {
+      }
+      if (also_vp) {
+        sm.vector_pairs.push_back(recognition::train_vector_pair_model(mesh, name, vts));
+        vp_geometry.push_back({sm.vector_pairs.back().cloud, sm.vector_pairs.back().diameter});
+      }
+      if (!use_grf) {
         sm.vector_pairs.push_back(recognition::train_vector_pair_model(mesh, name, vts));
         vp_geometry.push_back({sm.vector_pairs.back().cloud, sm.vector_pairs.back().diameter});
         if (o.method == "auto" && rate.face_only_grf) sm.face_only.push_back(recognition::train_grf_model(mesh, name));
@@ -200,7 +206,8 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
       strategies.push_back({{"model", name},
                             {"strategy", use_grf ? "grf" : "vp"},
                             {"dominant_normal_rate", rate.rate},
-                            {"face_matches", o.method == "auto" && !use_grf && rate.face_only_grf}});
+                            {"face_matches", o.method == "auto" && !use_grf && rate.face_only_grf},
+                            {"also_vector_pairs", also_vp}});
     }
     models.insert(models.end(), vp_geometry.begin(), vp_geometry.end());  // model_index: GRF models first, then vector pairs
     recognition::SwitchingSettings s;
@@ -369,6 +376,7 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
     struct CachedModel {
       bool grf = false;
       bool face_only = false;  // also a GRF model (grf_model) whose matches only compete in verification
+      bool also_vp = false;    // a GRF part also matched by vector pairs (vp_model)
       recognition::GrfModel grf_model;
       recognition::VectorPairModel vp_model;
     };
@@ -385,14 +393,15 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
           const recognition::DominantNormalResult rate = recognition::dominant_normal_rate(pm.mesh);
           c.grf = all_grf || rate.use_grf;
           c.face_only = !all_grf && rate.face_only_grf;
+          c.also_vp = !all_grf && c.grf && rate.also_vector_pairs;
           if (c.grf || c.face_only) c.grf_model = recognition::train_grf_model(pm.mesh, pm.name);
-          if (!c.grf) c.vp_model = recognition::train_vector_pair_model(pm.mesh, pm.name, vts);
+          if (!c.grf || c.also_vp) c.vp_model = recognition::train_vector_pair_model(pm.mesh, pm.name, vts);
           cache->emplace(pm.name, std::move(c));
           *callback_train_seconds += t.seconds();
         }
         const CachedModel& c = cache->at(pm.name);
         if (c.grf) models.grf.push_back(c.grf_model);
-        else models.vector_pairs.push_back(c.vp_model);
+        if (!c.grf || c.also_vp) models.vector_pairs.push_back(c.vp_model);
         if (c.face_only) models.face_only.push_back(c.grf_model);
       }
       recognition::SwitchingSettings d = ss;
@@ -448,10 +457,12 @@ void run_strategy(const StrategyOptions& o, const CommonOptions& common) {
   for (const auto& [name, mesh] : meshes) {
     const auto r = recognition::dominant_normal_rate(mesh, ds);
     rows.push_back({{"model", name}, {"dominant_normal_rate", r.rate}, {"normal_clusters", r.clusters.size()},
-                    {"strategy", r.use_grf ? "grf" : "vp"}, {"face_matches", r.face_only_grf}});
+                    {"strategy", r.use_grf ? "grf" : "vp"}, {"face_matches", r.face_only_grf},
+                    {"also_vector_pairs", r.also_vector_pairs}});
     if (!common.json && !common.quiet)
       std::printf("%-14s dominant-normal rate %.3f (%zu normal clusters) -> %s%s\n", name.c_str(), r.rate, r.clusters.size(),
-                  r.use_grf ? "grf" : "vp", r.face_only_grf ? " (+ GRF face matches, never reported)" : "");
+                  r.use_grf ? "grf" : "vp",
+                  r.face_only_grf ? " (+ GRF face matches, never reported)" : r.also_vector_pairs ? " (+ vector pairs)" : "");
   }
   if (common.json)
     print_json({{"threshold", o.threshold}, {"dominant_clusters", ds.dominant_clusters}, {"cluster_angle_rad", ds.cluster_angle}, {"models", rows}});

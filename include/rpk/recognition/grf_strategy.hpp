@@ -19,6 +19,12 @@ struct DominantNormalSettings {
   /// Vector-pair parts at or above this rate also get a GRF model whose matches only compete in verification
   /// (SwitchingModels::face_only). Infinity = none.
   double face_threshold = 0.4;
+  /// GRF parts that are solids of revolution (a washer, a disk) are matched by vector pairs as well
+  /// (SwitchingModels lists them in both). Standing on its rim such a part shows its flat faces at a grazing
+  /// angle, few points GRF cannot match, but its rims are curved: of 10 visible washers GRF missed in medium
+  /// washer bins 1-6, vector pairs found 8. (The flange, with its bolt holes, has no axis: with vector pairs
+  /// too it gave 6 wrong flanges in small bins of the whole catalogue.)
+  bool vector_pairs_for_revolution = true;
 };
 
 /// Triangles whose (outward) normals fall into one direction cluster.
@@ -33,6 +39,7 @@ struct DominantNormalResult {
   double total_area = 0.0;     ///< [model unit^2]
   bool use_grf = false;        ///< rate >= grf_threshold
   bool face_only_grf = false;  ///< face_threshold <= rate < grf_threshold
+  bool also_vector_pairs = false;  ///< use_grf, a solid of revolution, vector_pairs_for_revolution
   std::vector<NormalCluster> clusters;  ///< all clusters, largest area first
 };
 
