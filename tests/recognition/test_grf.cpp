@@ -551,6 +551,21 @@ TEST(GrfSwitching, FlushAndBarelyVisiblePartsAreNotReported) {
   EXPECT_LT(gap[gap.size() * 9 / 10], 0.08);
 }
 
+// The models `rpk recognize eval --method auto` trains for the part types in the bin, without the vector-pair
+// models of GRF parts (DominantNormalResult::also_vector_pairs) unless `also_vector_pairs`.
+SwitchingModels catalogue_models(const sim::BinScene& bin, bool also_vector_pairs) {
+  SwitchingModels models;
+  for (const std::string& type : sim::builtin_part_names()) {
+    if (std::none_of(bin.parts.begin(), bin.parts.end(), [&](const sim::BinPart& p) { return p.type == type; })) continue;
+    const TriangleMesh mesh = sim::builtin_part(type).mesh;
+    const DominantNormalResult rate = dominant_normal_rate(mesh);
+    if (rate.use_grf) models.grf.push_back(train_grf_model(mesh, type));
+    if (!rate.use_grf || (also_vector_pairs && rate.also_vector_pairs)) models.vector_pairs.push_back(train_vector_pair_model(mesh, type));
+    if (rate.face_only_grf) models.face_only.push_back(train_grf_model(mesh, type));
+  }
+  return models;
+}
+
 // Small bin of the whole catalogue, seed 46 (`rpk recognize eval --method auto --first-seed 46 --scenes 1`): a
 // hex nut and a thin nut lie flat (visibility 0.13 and 0.18), and a washer was reported on the top face of
 // each. The nuts' face matches (SwitchingModels::face_only, GRF models of the nuts) win that face in one more
@@ -561,18 +576,7 @@ TEST(GrfSwitching, WashersOnNutsLyingFlatGiveWayToTheNutsFaceMatches) {
   sim::BinSettings bs = sim::bin_preset("small");
   bs.seed = 46;
   const sim::BinScene bin = sim::simulate_bin(bs);
-  SwitchingModels models;
-  for (const std::string& type : sim::builtin_part_names()) {
-    if (std::none_of(bin.parts.begin(), bin.parts.end(), [&](const sim::BinPart& p) { return p.type == type; })) continue;
-    const TriangleMesh mesh = sim::builtin_part(type).mesh;
-    const DominantNormalResult rate = dominant_normal_rate(mesh);
-    if (rate.use_grf) {
-      models.grf.push_back(train_grf_model(mesh, type));
-      continue;
-    }
-    models.vector_pairs.push_back(train_vector_pair_model(mesh, type));
-    if (rate.face_only_grf) models.face_only.push_back(train_grf_model(mesh, type));
-  }
+  const SwitchingModels models = catalogue_models(bin, false);
   ASSERT_EQ(models.face_only.size(), 2u);  // hex nut, thin nut
   SwitchingSettings s;
   s.sensor_position = bin.T_scene_scanner.translation().cast<float>();
@@ -605,18 +609,8 @@ TEST(GrfSwitching, WasherStandingOnItsRimIsFoundByVectorPairs) {
   sim::BinSettings bs = sim::bin_preset("medium");
   bs.seed = 1;
   const sim::BinScene bin = sim::simulate_bin(bs);
-  SwitchingModels models;
-  for (const std::string& type : sim::builtin_part_names()) {
-    if (std::none_of(bin.parts.begin(), bin.parts.end(), [&](const sim::BinPart& p) { return p.type == type; })) continue;
-    const TriangleMesh mesh = sim::builtin_part(type).mesh;
-    const DominantNormalResult rate = dominant_normal_rate(mesh);
-    if (rate.use_grf) models.grf.push_back(train_grf_model(mesh, type));
-    if (!rate.use_grf || rate.also_vector_pairs) models.vector_pairs.push_back(train_vector_pair_model(mesh, type));
-    if (rate.face_only_grf) models.face_only.push_back(train_grf_model(mesh, type));
-  }
-  SwitchingModels grf_only = models;
-  std::erase_if(grf_only.vector_pairs, [](const VectorPairModel& m) { return m.name == "washer"; });
-  ASSERT_EQ(grf_only.vector_pairs.size() + 1, models.vector_pairs.size());
+  const SwitchingModels models = catalogue_models(bin, true), grf_only = catalogue_models(bin, false);
+  ASSERT_EQ(grf_only.vector_pairs.size() + 1, models.vector_pairs.size());  // the washer
   SwitchingSettings s;
   s.sensor_position = bin.T_scene_scanner.translation().cast<float>();
   const GrfModel* washer = nullptr;

@@ -1,3 +1,4 @@
+// Axis lines of candidates and hypotheses placed on them (see axis_seeds.hpp).
 #include "axis_seeds.hpp"
 #include <algorithm>
 #include <cmath>

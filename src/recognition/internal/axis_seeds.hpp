@@ -18,8 +18,8 @@ struct AxisLine {
 
 struct AxisLineSettings {
   double max_angle = 0.09;     ///< [rad] lines closer in direction than this ...
-  double max_distance = 0.0;   ///< [scene unit] ... and than this apart (each point from the other line) ...
-  double max_along = 0.0;      ///< [scene unit] ... and along the line are one line
+  double max_distance = 0.0;   ///< [scene unit] ... and one's point than this from the other line ...
+  double max_along = 0.0;      ///< [scene unit] ... and than this from the other's point along it are one line
 };
 
 /// The scene axes of the candidates whose model has an axis of revolution (`model_axes[model_index]`, model
