@@ -294,6 +294,7 @@ void apply_vp_overrides(DetectSettings& s) {
     else if (k == "max_occurrence") s.max_occurrence = v;
     else if (k == "voting_cells") s.voting_cells = int(v);
     else if (k == "max_hypotheses") s.max_hypotheses = int(v);
+    else if (k == "hypotheses_per_model_area") s.hypotheses_per_model_area = v;
     else if (k == "icp_iterations") s.icp_iterations = int(v);
     else if (k == "icp_coarse_points") s.icp_coarse_points = int(v);
     else if (k == "initial_support_fraction") s.initial_support_fraction = v;

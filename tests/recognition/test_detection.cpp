@@ -5,6 +5,7 @@
 #include "recognition/recognition_scenes.hpp"
 #include "rpk/core/error.hpp"
 #include "rpk/recognition/bin_evaluation.hpp"
+#include "rpk/recognition/grf_switching.hpp"
 #include "rpk/recognition/vector_pair_detector.hpp"
 #include "rpk/sim/bin_scene.hpp"
 #include "rpk/sim/mesh_tools.hpp"
@@ -232,6 +233,23 @@ TEST(VectorPairDetection, StepwiseSolidsAreFoundOnTheAxesOfOtherCandidates) {
   own.axis_seeds = false;
   const auto off = evaluate_medium_bin(1, {"shaft", "stepped_shaft"}, own);
   EXPECT_LE(off.found, r.found - 4) << off.per_scene.front();
+}
+
+// Medium bin, seed 1, pipe elbows only (`--types pipe_elbow --preset medium --first-seed 1`): 15 pipes are
+// 5.2 parts' worth of surface, each showing a third of itself or less. At 5 clusters per part's worth (26)
+// three of the 8 visible pipes, upright, had no cluster near them (5 of 8 found, 10 of 10 correct); at 15
+// (DetectSettings::hypotheses_per_model_area, as strategy switching sets it) all 8, 15 of 15 correct.
+TEST(VectorPairDetection, ClustersGrowWithThePartsABinHoldsNotItsSurface) {
+  DetectSettings bin;
+  bin.hypotheses_per_model_area = SwitchingSettings{}.vector_pairs.hypotheses_per_model_area;
+  ASSERT_EQ(bin.hypotheses_per_model_area, 15.0);
+  const auto r = evaluate_medium_bin(1, {"pipe_elbow"}, bin);
+  EXPECT_GE(r.found, r.instances - 1) << r.per_scene.front();
+  EXPECT_EQ(r.correct_detections, r.detections) << r.per_scene.front();
+  DetectSettings fewer;
+  fewer.hypotheses_per_model_area = 5.0;
+  const auto tight = evaluate_medium_bin(1, {"pipe_elbow"}, fewer);
+  EXPECT_LE(tight.found, r.found - 2) << tight.per_scene.front();
 }
 
 // Medium bin, seed 79 (flanges and hex nuts), vector pairs alone: ICP left flange poses several mm to 40 mm

@@ -425,6 +425,7 @@ TEST(GrfSwitching, VectorPairsLookWhereGrfDetectionsLeaveTheSceneUnexplained) {
     SwitchingSettings s;
     s.explained_gate = explained_gate;
     s.vector_pairs.second_look_gate = 0.0;  // the first look alone
+    s.vector_pairs.hypotheses_per_model_area = 5.0;  // the budget this was found with: at 15 both find the nuts
     const DetectResult r = detect_medium_bin(20, bin, models, s, 30);
     return visible_found(r, bin, "hex_nut", models.vector_pairs[0].cloud, models.vector_pairs[0].diameter, visible);
   };
@@ -443,6 +444,7 @@ TEST(GrfSwitching, SecondLookAfterTheJointVerification) {
     SwitchingModels models;
     SwitchingSettings s;
     s.vector_pairs.second_look_gate = second_look_gate;
+    s.vector_pairs.hypotheses_per_model_area = 5.0;  // the budget this was found with: at 15 both find the nuts
     const DetectResult r = detect_medium_bin(8, bin, models, s, 30);
     *wrong = 0;
     for (const auto& det : r.detections)

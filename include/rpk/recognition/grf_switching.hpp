@@ -24,7 +24,15 @@ struct SwitchingModels {
 
 struct SwitchingSettings {
   GrfDetectSettings grf;
-  DetectSettings vector_pairs;
+  /// The vector pairs' settings, with 15 clusters per part's worth of scene surface
+  /// (DetectSettings::hypotheses_per_model_area, 5 by default). A part in a bin shows a third of its surface
+  /// or less, so a part's worth is about three parts: 15 pipe elbows in a medium bin are 5.2 parts' worth, and
+  /// at 5 (26 clusters) 19 of 77 visible ones in seeds 1-10 had no cluster near them (recall 0.753); at 15, 0.974.
+  DetectSettings vector_pairs = [] {
+    DetectSettings d;
+    d.hypotheses_per_model_area = 15.0;
+    return d;
+  }();
   Vector3f sensor_position = Vector3f::Zero();  ///< [scene unit] copied into both detectors' settings
   int num_threads = 0;                          ///< idem (0 = all)
   /// [fraction of the diameter] With joint verification, scene points this close to the surface of a GRF

@@ -54,7 +54,8 @@ struct DetectSettings {
   int max_hypotheses = 25;          ///< clusters verified per model, at least ...
   /// ... this x (scene points / model points) (both on the scene's voxel grid: how many parts' worth of
   /// surface the scene holds), at most 4 x max_hypotheses. A bin of 15 parts needs more clusters per model
-  /// than a scene of one or two; 0 = always max_hypotheses.
+  /// than a scene of one or two; 0 = always max_hypotheses. Strategy switching, for bins, takes 15
+  /// (SwitchingSettings::vector_pairs); 15 here cost the milk carton 0.052 -> 0.066 s, under 5x PCL's time.
   double hypotheses_per_model_area = 5.0;
   int max_hypotheses_per_location = 3;  ///< clusters kept whose centres lie within location_radius of each other
   double location_radius = 0.25;    ///< fraction of the diameter
