@@ -133,6 +133,21 @@ void run_train(const TrainOptions& o, const CommonOptions& common) {
 }
 
 // Sensor position: --sensor, else T_scene_scanner from a scene.json next to the scene (rpk sim bin), else origin.
+// The models --method grf / auto trains for one part (strategy switching, grf_strategy.hpp): GRF for a
+// plane-like part (every part under grf), vector pairs for the others and, under auto, for a plane-like solid
+// of revolution too; under auto a GRF face-only model for a vector-pair part with a large flat face.
+struct SwitchingRoles {
+  bool grf = false, vector_pairs = false, face_only = false;
+};
+
+SwitchingRoles switching_roles(const recognition::DominantNormalResult& rate, bool all_grf) {
+  SwitchingRoles r;
+  r.grf = all_grf || rate.use_grf;
+  r.vector_pairs = !r.grf || (!all_grf && rate.also_vector_pairs);
+  r.face_only = !r.grf && rate.face_only_grf;
+  return r;
+}
+
 Eigen::Vector3f sensor_for(const DetectOptions& o) {
   if (!o.sensor.empty()) return parse_xyz(o.sensor, "--sensor");
   const auto json_path = std::filesystem::path(o.scene).parent_path() / "scene.json";
@@ -187,27 +202,22 @@ void run_detect(const DetectOptions& o, const CommonOptions& common) {
       Timer t;
       const TriangleMesh mesh = io::read_mesh(p);
       const recognition::DominantNormalResult rate = recognition::dominant_normal_rate(mesh);
-      const bool use_grf = o.method == "grf" || rate.use_grf;
-      const bool also_vp = o.method == "auto" && use_grf && rate.also_vector_pairs;
-      if (use_grf) {
+      const SwitchingRoles roles = switching_roles(rate, o.method == "grf");
+      if (roles.grf) {
         sm.grf.push_back(recognition::train_grf_model(mesh, name));
         models.push_back({sm.grf.back().cloud, sm.grf.back().diameter});
       }
-      if (also_vp) {
+      if (roles.vector_pairs) {
         sm.vector_pairs.push_back(recognition::train_vector_pair_model(mesh, name, vts));
         vp_geometry.push_back({sm.vector_pairs.back().cloud, sm.vector_pairs.back().diameter});
       }
-      if (!use_grf) {
-        sm.vector_pairs.push_back(recognition::train_vector_pair_model(mesh, name, vts));
-        vp_geometry.push_back({sm.vector_pairs.back().cloud, sm.vector_pairs.back().diameter});
-        if (o.method == "auto" && rate.face_only_grf) sm.face_only.push_back(recognition::train_grf_model(mesh, name));
-      }
+      if (roles.face_only) sm.face_only.push_back(recognition::train_grf_model(mesh, name));
       train_seconds += t.seconds();
       strategies.push_back({{"model", name},
-                            {"strategy", use_grf ? "grf" : "vp"},
+                            {"strategy", roles.grf ? "grf" : "vp"},
                             {"dominant_normal_rate", rate.rate},
-                            {"face_matches", o.method == "auto" && !use_grf && rate.face_only_grf},
-                            {"also_vector_pairs", also_vp}});
+                            {"face_matches", roles.face_only},
+                            {"also_vector_pairs", roles.grf && roles.vector_pairs}});
     }
     models.insert(models.end(), vp_geometry.begin(), vp_geometry.end());  // model_index: GRF models first, then vector pairs
     recognition::SwitchingSettings s;
@@ -374,10 +384,8 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
         o.verification.min_visibility_or(ss.grf.min_reported_visibility);
     ss.vector_pairs.parallel.num_threads = common.threads;
     struct CachedModel {
-      bool grf = false;
-      bool face_only = false;  // also a GRF model (grf_model) whose matches only compete in verification
-      bool also_vp = false;    // a GRF part also matched by vector pairs (vp_model)
-      recognition::GrfModel grf_model;
+      SwitchingRoles roles;
+      recognition::GrfModel grf_model;  // for roles.grf or roles.face_only
       recognition::VectorPairModel vp_model;
     };
     auto cache = std::make_shared<std::map<std::string, CachedModel>>();
@@ -390,19 +398,16 @@ void run_eval(const EvalOptions& o, const CommonOptions& common) {
         if (!cache->count(pm.name)) {
           Timer t;
           CachedModel c;
-          const recognition::DominantNormalResult rate = recognition::dominant_normal_rate(pm.mesh);
-          c.grf = all_grf || rate.use_grf;
-          c.face_only = !all_grf && rate.face_only_grf;
-          c.also_vp = !all_grf && c.grf && rate.also_vector_pairs;
-          if (c.grf || c.face_only) c.grf_model = recognition::train_grf_model(pm.mesh, pm.name);
-          if (!c.grf || c.also_vp) c.vp_model = recognition::train_vector_pair_model(pm.mesh, pm.name, vts);
+          c.roles = switching_roles(recognition::dominant_normal_rate(pm.mesh), all_grf);
+          if (c.roles.grf || c.roles.face_only) c.grf_model = recognition::train_grf_model(pm.mesh, pm.name);
+          if (c.roles.vector_pairs) c.vp_model = recognition::train_vector_pair_model(pm.mesh, pm.name, vts);
           cache->emplace(pm.name, std::move(c));
           *callback_train_seconds += t.seconds();
         }
         const CachedModel& c = cache->at(pm.name);
-        if (c.grf) models.grf.push_back(c.grf_model);
-        if (!c.grf || c.also_vp) models.vector_pairs.push_back(c.vp_model);
-        if (c.face_only) models.face_only.push_back(c.grf_model);
+        if (c.roles.grf) models.grf.push_back(c.grf_model);
+        if (c.roles.vector_pairs) models.vector_pairs.push_back(c.vp_model);
+        if (c.roles.face_only) models.face_only.push_back(c.grf_model);
       }
       recognition::SwitchingSettings d = ss;
       d.sensor_position = sensor;
