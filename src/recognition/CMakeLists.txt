@@ -14,6 +14,8 @@ rpk_add_module(recognition
     internal/explained_points.cpp
     internal/rotation_symmetry.cpp
     internal/axis_seeds.cpp
+    internal/range_image.cpp
+    internal/outline_evidence.cpp
     hypothesis_verification.cpp
     bin_evaluation.cpp
     ppf_feature.cpp

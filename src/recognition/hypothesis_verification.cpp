@@ -20,6 +20,9 @@
 // rendered-depth test cannot see this: the sunk leg of a bracket turned over onto its visible face is
 // hidden behind that face (occluded, no evidence), while the face itself explains the scene as well as the
 // true pose does.
+// A hypothesis of a thin part (thinner than twice the depth tolerance: a washer) whose outline the measured
+// face continues is not eligible either (internal/outline_evidence.hpp): lying in a face where no such part
+// is, it hides nothing the depth test could see.
 #include "rpk/recognition/hypothesis_verification.hpp"
 
 #include <algorithm>
@@ -30,128 +33,19 @@
 #include "rpk/core/error.hpp"
 #include "rpk/core/random.hpp"
 #include "rpk/core/timer.hpp"
+#include "recognition/internal/outline_evidence.hpp"
+#include "recognition/internal/range_image.hpp"
 #include "rpk/search/kd_tree.hpp"
 
 namespace rpk::recognition {
 namespace {
 
-// Range image of the scene from the sensor: a virtual pinhole looking at the scene centroid.
-struct RangeImage {
-  Eigen::Matrix3f R_sensor_scene;  // rows: sensor axes in scene coordinates
-  Vector3f origin;
-  float f = 1.0f, cx = 0.0f, cy = 0.0f;
-  int width = 0, height = 0;
-  std::vector<float> depth;  // +inf where no scene point
-  std::vector<char> background;  // the nearest surface at the pixel is background (bin floor, walls)
-
-  bool project(const Vector3f& p, int& pixel, float& z) const {
-    float u, v;
-    if (!project(p, u, v, z)) return false;
-    const int iu = int(std::floor(u)), iv = int(std::floor(v));
-    if (iu < 0 || iv < 0 || iu >= width || iv >= height) return false;
-    pixel = iv * width + iu;
-    return true;
-  }
-  // The scene point at the centre of pixel `px`, depth z.
-  Vector3f unproject(int px, float z) const {
-    const float u = float(px % width) + 0.5f, v = float(px / width) + 0.5f;
-    return origin + R_sensor_scene.transpose() * Vector3f((u - cx) / f * z, (v - cy) / f * z, z);
-  }
-  // Continuous image coordinates and depth; false behind the sensor.
-  bool project(const Vector3f& p, float& u, float& v, float& z) const {
-    const Vector3f q = R_sensor_scene * (p - origin);
-    if (!(q.z() > 0.0f)) return false;
-    u = f * q.x() / q.z() + cx;
-    v = f * q.y() / q.z() + cy;
-    z = q.z();
-    return true;
-  }
-};
-
-// Median distance from a point to its nearest other point, over about 300 evenly strided points.
-float median_spacing(const PointCloud& cloud, const KdTree& tree) {
-  if (cloud.size() < 2) return 0.0f;
-  std::vector<float> nn;
-  for (std::size_t i = 0; i < cloud.size(); i += std::max<std::size_t>(1, cloud.size() / 300)) {
-    const auto k = tree.knn(cloud.positions[i], 2);
-    if (k.size() == 2) nn.push_back(std::sqrt(k[1].squared_distance));
-  }
-  if (nn.empty()) return 0.0f;
-  std::nth_element(nn.begin(), nn.begin() + long(nn.size() / 2), nn.end());
-  return nn[nn.size() / 2];
-}
-
-// Depth of the nearest of the scene and background points at each pixel (background may be null); the
-// image looks at and spans both.
-RangeImage make_range_image(const PointCloud& scene, const PointCloud* background, const Vector3f& sensor, double pixel_size,
-                            double& spacing_out) {
-  RangeImage img;
-  img.origin = sensor;
-  std::vector<const PointCloud*> clouds{&scene};
-  if (background && !background->empty()) clouds.push_back(background);
-  Vector3f c = Vector3f::Zero();
-  std::size_t total = 0;
-  for (const PointCloud* cloud : clouds) {
-    for (const auto& p : cloud->positions) c += p;
-    total += cloud->size();
-  }
-  c /= float(total);
-  Vector3f z = c - sensor;
-  if (z.norm() < 1e-12f) z = -Vector3f::UnitZ();
-  z.normalize();
-  Vector3f x = std::abs(z.x()) < 0.9f ? Vector3f::UnitX() : Vector3f::UnitY();
-  x = (x - z * z.dot(x)).normalized();
-  const Vector3f y = z.cross(x);
-  img.R_sensor_scene.row(0) = x.transpose();
-  img.R_sensor_scene.row(1) = y.transpose();
-  img.R_sensor_scene.row(2) = z.transpose();
-  // Median depth and point spacing set the focal length so one pixel is about one point.
-  std::vector<float> depths;
-  for (const PointCloud* cloud : clouds)
-    for (std::size_t i = 0; i < cloud->size(); i += std::max<std::size_t>(1, total / 500))
-      depths.push_back(z.dot(cloud->positions[i] - sensor));
-  std::nth_element(depths.begin(), depths.begin() + long(depths.size() / 2), depths.end());
-  const float median_depth = std::max(1e-6f, depths[depths.size() / 2]);
-  double spacing = pixel_size;
-  if (!(spacing > 0.0)) {
-    const float nn = median_spacing(scene, KdTree(scene.positions));
-    spacing = nn > 0.0f ? std::max(1e-9, double(nn)) : 1e-3;
-    spacing *= 1.2;  // a little coarser than the points so the image has few holes
-  }
-  spacing_out = spacing;
-  img.f = float(median_depth / spacing);
-  float umin = 1e30f, umax = -1e30f, vmin = 1e30f, vmax = -1e30f;
-  for (const PointCloud* cloud : clouds)
-    for (const auto& p : cloud->positions) {
-      const Vector3f q = img.R_sensor_scene * (p - sensor);
-      if (!(q.z() > 0.0f)) continue;
-      umin = std::min(umin, img.f * q.x() / q.z());
-      umax = std::max(umax, img.f * q.x() / q.z());
-      vmin = std::min(vmin, img.f * q.y() / q.z());
-      vmax = std::max(vmax, img.f * q.y() / q.z());
-    }
-  if (umin > umax) throw InvalidArgument("verify_hypotheses: no scene point in front of the sensor position");
-  const float margin = 4.0f;
-  img.cx = -umin + margin;
-  img.cy = -vmin + margin;
-  img.width = std::min(4000, int(umax - umin + 2 * margin) + 1);
-  img.height = std::min(4000, int(vmax - vmin + 2 * margin) + 1);
-  img.depth.assign(std::size_t(img.width) * std::size_t(img.height), std::numeric_limits<float>::infinity());
-  img.background.assign(img.depth.size(), 0);
-  auto draw = [&](const PointCloud& cloud, char is_background) {
-    for (const auto& p : cloud.positions) {
-      int px;
-      float d;
-      if (img.project(p, px, d) && d < img.depth[std::size_t(px)]) {
-        img.depth[std::size_t(px)] = d;
-        img.background[std::size_t(px)] = is_background;
-      }
-    }
-  };
-  draw(scene, 0);
-  if (background) draw(*background, 1);
-  return img;
-}
+using internal::count_outline;
+using internal::make_range_image;
+using internal::median_spacing;
+using internal::OutlineCount;
+using internal::principal_thickness;
+using internal::RangeImage;
 
 struct Sphere {
   Vector3f c;
@@ -224,6 +118,7 @@ void fill_one_pixel_gaps(std::unordered_map<int, float>& zbuf, int width, int he
   for (const auto& [q, z] : fills) zbuf.emplace(q, z);
 }
 
+
 }  // namespace
 
 double depth_below_plane(const PointCloud& model, const Isometry3d& T_scene_model, const Eigen::Vector4f& plane) {
@@ -259,6 +154,8 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
   out.visible_pixels.assign(n, 0);
   out.visibility.assign(n, 0.0);
   out.flush_hidden_pixels.assign(n, 0);
+  out.outline_pixels.assign(n, 0);
+  out.flush_outline_pixels.assign(n, 0);
   out.floor_depth.assign(n, 0.0);
   if (n == 0) {
     out.seconds = timer.seconds();
@@ -277,6 +174,7 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
     std::vector<Sphere> spheres;
     float spacing = 0.0f;  // [scene unit] median point spacing
     float splat = 0.0f;    // [scene unit] disk radius of each point
+    float thickness = 0.0f;  // [scene unit] smallest extent along the principal axes of its points
   };
   std::vector<ModelGeometry> geometry(model_clouds.size());
   for (std::size_t i = 0; i < n; ++i) {
@@ -288,6 +186,7 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
       g.spheres = inner_spheres(m, *g.tree, s.inner_spheres);
       g.spacing = median_spacing(m, *g.tree);
       if (s.splat_radius > 0.0) g.splat = float(s.splat_radius) * g.spacing;
+      g.thickness = principal_thickness(m);
     }
     const float splat = g.splat;
     const Eigen::Matrix3f R = d.T_scene_model.linear().cast<float>();
@@ -367,6 +266,13 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
       }
       out.flush_hidden_pixels[i] += flush;
     }
+    // Only thin parts: a thicker one on a face it is not hides its sides inside that face or stands in front
+    // of it, which the depth tests see.
+    if (g.thickness <= float(s.outline_max_thickness) * tol) {
+      const OutlineCount outline = count_outline(img, m, R, t, *g.tree, g.spacing, tol, s);
+      out.outline_pixels[i] = outline.samples;
+      out.flush_outline_pixels[i] = outline.flush;
+    }
   }
 
   // Collisions: outer spheres first, then inner spheres.
@@ -405,6 +311,9 @@ HypothesisVerificationResult verify_hypotheses(const PointCloud& scene_in, const
                   double(out.explained_pixels[i]) >= s.min_explained_fraction * double(out.visible_pixels[i]) &&
                   out.explained_pixels[i] > 0;
     if (double(out.conflict_pixels[i]) > s.max_conflict_fraction * double(out.visible_pixels[i])) eligible[i] = 0;
+    if (out.outline_pixels[i] >= s.min_outline_pixels &&
+        double(out.flush_outline_pixels[i]) > s.max_flush_outline_share * double(out.outline_pixels[i]))
+      eligible[i] = 0;
     if (s.floor.allFinite()) {
       const std::size_t mi = std::size_t(cands[i].model_index);
       if (diameters[mi] < 0.0) diameters[mi] = bounding_box(model_clouds[mi]).diagonal();

@@ -7,6 +7,8 @@
 // shaft explains more than the shaft that is its first two steps, though its model is sparser, and of two
 // hypotheses explaining the same pixels the one claiming less unmeasured surface is chosen. Bad inputs throw.
 #include <gtest/gtest.h>
+#include <algorithm>
+#include <limits>
 #include <numbers>
 #include "recognition/internal/detection_selection.hpp"
 #include "recognition/recognition_scenes.hpp"
@@ -83,6 +85,7 @@ TEST(HypothesisVerification, KeepsExactlyTheTrueBoxes) {
   EXPECT_GT(r.collisions, 0);
   EXPECT_GT(r.conflict_pixels[3], r.explained_pixels[3]);
   EXPECT_EQ(r.explained_pixels[4], 0);
+  EXPECT_EQ(r.outline_pixels[0], 0);  // a 30 mm box: too thick for the outline test
   EXPECT_GT(r.explained_pixels[0], 200);
   EXPECT_LT(r.conflict_pixels[0], r.explained_pixels[0] / 10);
 }
@@ -235,6 +238,47 @@ Detection on(const char* model, int index, const Isometry3d& T) {
   d.model_index = index;
   d.T_scene_model = T;
   return d;
+}
+
+// A washer lying on a plate, scanned on 0.8 mm pixels, and a washer hypothesis sunk into the plate elsewhere
+// with its top face flush with the plate's. The flush one explains plate pixels no other hypothesis does, and
+// a 2.5 mm washer's sides hidden inside the plate are within the depth tolerance of its face; but all around
+// its outline the plate continues its face, where around the true washer's the plate lies 2.5 mm lower.
+TEST(HypothesisVerification, WasherWhoseOutlineTheSurfaceContinuesIsNotChosen) {
+  const TriangleMesh washer = sim::make_washer();
+  sim::RaycastScene rc;
+  sim::SceneObject floor, plate, part;
+  floor.T_scene_model = pose(0, 0, -0.005, 0);
+  rc.add(sim::make_box({0.4, 0.4, 0.01}), floor);
+  plate.T_scene_model = pose(0, 0, 0.005, 0.1);  // top at z = 0.01
+  rc.add(sim::make_box({0.12, 0.12, 0.01}), plate);
+  const Isometry3d truth = pose(0.025, 0.01, 0.01, 0.0);
+  part.instance_id = 1;
+  part.T_scene_model = truth;
+  rc.add(washer, part);
+  Isometry3d T_scene_camera = Isometry3d::Identity();
+  T_scene_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  T_scene_camera.translation() = kSensor;
+  sim::StructuredLightSettings ss;
+  ss.camera = PinholeCamera{.width = 640, .height = 480, .fx = 600.0, .fy = 600.0, .cx = 319.5, .cy = 239.5};
+  const PointCloud scene = sim::scan_structured_light(rc, T_scene_camera, ss).cloud;
+  VoxelDownsampleSettings grid;
+  grid.voxel_size = 0.001f;
+  const PointCloud model = voxel_downsample(sim::sample_surface(washer, 20000, 5), grid).cloud;
+  const std::vector<Detection> c{on("washer", 0, truth), on("washer", 0, pose(-0.025, -0.02, 0.0075, 0.0))};
+  HypothesisVerificationSettings any = settings();
+  any.max_flush_outline_share = std::numeric_limits<double>::infinity();
+  const auto r = verify_hypotheses(scene, c, {model}, any);
+  auto chosen = [](const std::vector<int>& accepted, int i) { return std::count(accepted.begin(), accepted.end(), i) == 1; };
+  ASSERT_TRUE(chosen(r.accepted, 0));
+  ASSERT_TRUE(chosen(r.accepted, 1));  // without the outline test
+  ASSERT_GT(r.outline_pixels[0], 20);
+  ASSERT_GT(r.outline_pixels[1], 20);
+  EXPECT_LT(r.flush_outline_pixels[0], r.outline_pixels[0] / 5);
+  EXPECT_GT(r.flush_outline_pixels[1], 0.8 * r.outline_pixels[1]);
+  const auto with_test = verify_hypotheses(scene, c, {model}, settings()).accepted;
+  EXPECT_TRUE(chosen(with_test, 0));
+  EXPECT_FALSE(chosen(with_test, 1));
 }
 
 // A stepped shaft lying on the floor, and the shaft that is its first two steps, both at its pose. The whole

@@ -7,7 +7,8 @@
 // approximating the solid). The two are balanced by the weight w; the subset is optimized greedily and
 // then by simulated annealing with a fixed seed. With the bin floor known, a hypothesis reaching below it
 // (a leg of a flipped bracket pushed into the floor, hidden behind the part's own visible face) is
-// physically impossible and rejected before the subset search.
+// physically impossible and rejected before the subset search, as is a thin part (a washer) whose outline the
+// measured face continues: one lying in a face where no such part is.
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -34,6 +35,25 @@ struct HypothesisVerificationSettings {
   /// 0.03-0.15 by part. A washer on a pipe elbow's end or an L-bracket's edge had 0.3-0.5, and explained enough
   /// pixels no other part did to be chosen all the same: 30 of 53 wrong detections in 50 bins were washers.
   double max_conflict_fraction = 0.25;
+  /// Outline test (HypothesisVerificationResult::outline_pixels) for hypotheses of thin parts: one whose
+  /// visible faces' outline is flush with the scene beyond it in more than this share of its outline samples
+  /// (at least min_outline_pixels of them) is not chosen. A 2.5 mm washer lying on a flange's or a bracket's face
+  /// where no washer is explains the face's pixels and hides nothing behind it the depth test could see; only
+  /// its outline, which the face continues, tells it from a washer lying on that face, whose outline drops
+  /// 2.5 mm to it. Medium bins of the whole catalogue, seeds 1-70: 0 of 109 true washers above 0.5, 16 of the
+  /// wrong washers verification chose.
+  double max_flush_outline_share = 0.5;
+  int min_outline_pixels = 10;
+  /// [depth tolerances] tested only for models at most this thick (smallest extent along their principal
+  /// axes): a thinner part sunk into a face hides its sides less deep than flush_hidden_pixels counts. Medium
+  /// bins (tolerance 2.4 mm): the washer alone; small bins (4.8 mm): the thin nut (6.5 mm) too.
+  double outline_max_thickness = 2.0;
+  double outline_flush_step = 0.5;  ///< [depth tolerances] off the face's continuation within this: flush
+  int outline_gap = 2;              ///< [pixels] beyond the silhouette where the scene is sampled
+  double outline_min_facing = 0.5;  ///< cosine between a face's normal and the sensor ray for its outline to count
+  /// [model point spacings] disk of each point, and [pixels] of the closing, when the outline is drawn
+  double outline_splat_radius = 1.0;
+  int outline_closing = 2;
   /// Inner spheres may interpenetrate by this fraction of their radius. With splat gaps filled a flange's true
   /// pose beats one turned over 10 mm lower, and its inner spheres then reach 0.1 into those of the flange
   /// leaning on it (medium seed 16; at 0.1 vector pairs alone on medium flanges and hex nuts fell to 0.935).
@@ -94,6 +114,11 @@ struct HypothesisVerificationResult {
   /// Not counted: pixels where the surface in front lies on the candidate's own model (within
   /// HypothesisVerificationSettings::own_surface_gate): a hollow part's inner wall behind its outer wall.
   std::vector<int> flush_hidden_pixels;
+  /// per candidate: outline samples with evidence. At each explained pixel on a face toward the sensor, in
+  /// each image direction where the hypothesis is not rendered, the scene outline_gap pixels beyond either lies
+  /// behind the face's plane or on it (flush), not in front of it (occluded, not counted).
+  std::vector<int> outline_pixels;
+  std::vector<int> flush_outline_pixels;  ///< of those, the flush ones: the face continues past the part's edge
   std::vector<double> floor_depth;     ///< per candidate: [scene unit] deepest model point below the floor (0: none)
   int below_floor = 0;                 ///< candidates rejected for reaching below the floor
   int collisions = 0;                  ///< colliding candidate pairs found
