@@ -141,6 +141,7 @@ DetectResult detect_with_strategy_switching(const PointCloud& scene, const Switc
   }
   std::vector<internal::SelectionModel> selection = internal::selection_models(models.grf);
   internal::SelectionSettings ss = internal::selection_settings(s.grf);
+  ss.max_flush_hidden_share = s.max_flush_hidden_share;
   ss.background = &background;
   // Every part verification accepts, however hidden, counts as explaining the scene where the detectors
   // look again; only the final selection applies the report filters. Dropped early, the barely visible

@@ -508,7 +508,8 @@ TEST(GrfSwitching, FlushAndBarelyVisiblePartsAreNotReported) {
   const DetectResult r = detect_medium_bin(32, bin, models, {}, 30);
   SwitchingSettings unfiltered;
   unfiltered.grf.min_reported_visibility = unfiltered.vector_pairs.min_reported_visibility = 0.0;
-  unfiltered.grf.max_flush_hidden_share = unfiltered.vector_pairs.max_flush_hidden_share = std::numeric_limits<double>::infinity();
+  unfiltered.grf.max_flush_hidden_share = unfiltered.vector_pairs.max_flush_hidden_share = unfiltered.max_flush_hidden_share =
+      std::numeric_limits<double>::infinity();
   const DetectResult all = detect_medium_bin(32, bin, models, unfiltered, 30);
   // Per detection: ADD (L-bracket) or ADD-S / D to the nearest part of its type, and that part.
   auto nearest = [&](const Detection& det, const sim::BinPart** part) {
@@ -566,6 +567,38 @@ SwitchingModels catalogue_models(const sim::BinScene& bin, bool also_vector_pair
     if (rate.face_only_grf) models.face_only.push_back(train_grf_model(mesh, type));
   }
   return models;
+}
+
+// Medium bin of the whole catalogue, seed 55 (`rpk recognize eval --method auto --preset medium --first-seed 55
+// --scenes 1`): two shafts were reported lying in pipe elbows that were not chosen, 1.5 and 2 diameters from
+// any shaft. Each hides about 0.06 of its explained pixels behind the pipe's wall, which is flush with its
+// own visible face: reported at GRF's 0.15 (GrfDetectSettings::max_flush_hidden_share), not at switching's
+// 0.05. The true shafts are reported either way.
+TEST(GrfSwitching, ShaftsLyingInPipeElbowsAreNotReported) {
+  sim::BinSettings bs = sim::bin_preset("medium");
+  bs.seed = 55;
+  const sim::BinScene bin = sim::simulate_bin(bs);
+  const SwitchingModels models = catalogue_models(bin, true);
+  const VectorPairModel* shaft = nullptr;
+  for (const auto& m : models.vector_pairs)
+    if (m.name == "shaft") shaft = &m;
+  ASSERT_NE(shaft, nullptr);
+  SwitchingSettings s;
+  s.sensor_position = bin.T_scene_scanner.translation().cast<float>();
+  SwitchingSettings grf_share = s;
+  grf_share.max_flush_hidden_share = GrfDetectSettings{}.max_flush_hidden_share;
+  auto shafts = [&](const DetectResult& r, bool correct) {
+    int n = 0;
+    for (const auto& det : r.detections)
+      if (det.model == "shaft") n += (best_error(det, shaft->cloud, shaft->diameter, bin) < 0.1) == correct;
+    return n;
+  };
+  const DetectResult strict = detect_with_strategy_switching(bin.scan.cloud, models, s);
+  const DetectResult loose = detect_with_strategy_switching(bin.scan.cloud, models, grf_share);
+  EXPECT_GE(shafts(loose, false), 1);
+  EXPECT_EQ(shafts(strict, false), 0);
+  EXPECT_GE(shafts(strict, true), 1);
+  EXPECT_EQ(shafts(strict, true), shafts(loose, true));
 }
 
 // Small bin of the whole catalogue, seed 46 (`rpk recognize eval --method auto --first-seed 46 --scenes 1`): a

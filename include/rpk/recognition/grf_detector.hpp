@@ -93,9 +93,10 @@ struct GrfDetectSettings {
   double min_reported_visibility = 0.15;  ///< as DetectSettings::min_reported_visibility
   /// Verified detections with more pixels hidden behind a surface flush with their own visible face
   /// (HypothesisVerificationResult::flush_hidden_pixels) than this share of their explained pixels are not
-  /// reported. Also the joint selection of strategy switching. 30-part bins: 6 of 14 phantom hex nuts above
-  /// 0.2, one true nut (visibility 0.23). 0.15 since verification closes splat gaps: a box sunk flush into
-  /// the floor explains more pixels filled, and its share fell from above 0.25 to 0.18. Infinity = off.
+  /// reported; strategy switching has its own (SwitchingSettings::max_flush_hidden_share). 30-part bins: 6 of
+  /// 14 phantom hex nuts above 0.2, one true nut (visibility 0.23). 0.15 since verification closes splat gaps:
+  /// a box sunk flush into the floor explains more pixels filled, and its share fell from above 0.25 to 0.18.
+  /// Infinity = off.
   double max_flush_hidden_share = 0.15;
   std::uint64_t seed = 1;           ///< RANSAC and annealing seed
   double unit_ratio_limit = 100.0;  ///< scene / model size ratio beyond this: InvalidArgument (units)

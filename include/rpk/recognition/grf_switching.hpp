@@ -39,6 +39,12 @@ struct SwitchingSettings {
   /// detection that verification accepts on its own are left out of the vector-pair detector's scene: its
   /// reference points, votes and support then go to what is still unexplained. 0 = the whole scene.
   double explained_gate = 0.03;
+  /// The joint selection's report filter (GrfDetectSettings::max_flush_hidden_share, which GRF alone keeps at
+  /// 0.15). A shaft or a hex bolt lying inside a pipe elbow that was not chosen hides 0.05-0.12 of its explained
+  /// pixels behind the pipe's wall, flush with its own face; true shafts, bolts and stepped shafts at most 0.033
+  /// (medium bins of the whole catalogue, seeds 1-40 and 51-80). True hex nuts and pipe elbows reach 0.07-0.2
+  /// (a part of the same height beside them), and the few above 0.05 go unreported.
+  double max_flush_hidden_share = 0.05;
 };
 
 /// Runs detect_grf for the GRF models and detect_vector_pairs for the others (an empty list is skipped)
