@@ -114,9 +114,10 @@ struct HypothesisVerificationResult {
   /// Not counted: pixels where the surface in front lies on the candidate's own model (within
   /// HypothesisVerificationSettings::own_surface_gate): a hollow part's inner wall behind its outer wall.
   std::vector<int> flush_hidden_pixels;
-  /// per candidate: outline samples with evidence. At each explained pixel on a face toward the sensor, in
-  /// each image direction where the hypothesis is not rendered, the scene outline_gap pixels beyond either lies
-  /// behind the face's plane or on it (flush), not in front of it (occluded, not counted).
+  /// per candidate of a thin model (outline_max_thickness; 0 for the others): outline samples with evidence.
+  /// At each explained pixel on a face toward the sensor, in each image direction where the hypothesis is not
+  /// drawn, the scene outline_gap pixels beyond lies behind the measured face's continuation or on it (flush);
+  /// in front of it (occluded) or on the model's own surface it is not counted.
   std::vector<int> outline_pixels;
   std::vector<int> flush_outline_pixels;  ///< of those, the flush ones: the face continues past the part's edge
   std::vector<double> floor_depth;     ///< per candidate: [scene unit] deepest model point below the floor (0: none)
