@@ -445,6 +445,9 @@ TEST(GrfSwitching, SecondLookAfterTheJointVerification) {
     SwitchingSettings s;
     s.vector_pairs.second_look_gate = second_look_gate;
     s.vector_pairs.hypotheses_per_model_area = 5.0;  // the budget this was found with: at 15 both find the nuts
+    // and GRF's report threshold: at switching's 0.05 one of the four nuts, beside a part of its height, hides
+    // more than that behind it and goes unreported either way
+    s.max_flush_hidden_share = GrfDetectSettings{}.max_flush_hidden_share;
     const DetectResult r = detect_medium_bin(8, bin, models, s, 30);
     *wrong = 0;
     for (const auto& det : r.detections)

@@ -33,6 +33,16 @@ Isometry3d pose(double x, double y, double z, double yaw) {
   return T;
 }
 
+// Structured-light scan of `rc` straight down from kSensor.
+PointCloud scan_from_sensor(const sim::RaycastScene& rc, const PinholeCamera& camera) {
+  Isometry3d T_scene_camera = Isometry3d::Identity();
+  T_scene_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  T_scene_camera.translation() = kSensor;
+  sim::StructuredLightSettings ss;
+  ss.camera = camera;
+  return sim::scan_structured_light(rc, T_scene_camera, ss).cloud;
+}
+
 struct Fixture {
   TriangleMesh box = sim::make_box({0.06, 0.04, 0.03});  // centred on its origin
   PointCloud model;
@@ -50,12 +60,7 @@ struct Fixture {
       o.T_scene_model = truth[i];
       rc.add(box, o);
     }
-    Isometry3d T_scene_camera = Isometry3d::Identity();
-    T_scene_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
-    T_scene_camera.translation() = kSensor;
-    sim::StructuredLightSettings ss;
-    ss.camera = PinholeCamera{.width = 320, .height = 240, .fx = 300.0, .fy = 300.0, .cx = 159.5, .cy = 119.5};
-    scene = sim::scan_structured_light(rc, T_scene_camera, ss).cloud;
+    scene = scan_from_sensor(rc, PinholeCamera{.width = 320, .height = 240, .fx = 300.0, .fy = 300.0, .cx = 159.5, .cy = 119.5});
   }
   Detection candidate(const Isometry3d& T) const {
     Detection d;
@@ -256,12 +261,8 @@ TEST(HypothesisVerification, WasherWhoseOutlineTheSurfaceContinuesIsNotChosen) {
   part.instance_id = 1;
   part.T_scene_model = truth;
   rc.add(washer, part);
-  Isometry3d T_scene_camera = Isometry3d::Identity();
-  T_scene_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
-  T_scene_camera.translation() = kSensor;
-  sim::StructuredLightSettings ss;
-  ss.camera = PinholeCamera{.width = 640, .height = 480, .fx = 600.0, .fy = 600.0, .cx = 319.5, .cy = 239.5};
-  const PointCloud scene = sim::scan_structured_light(rc, T_scene_camera, ss).cloud;
+  const PointCloud scene =
+      scan_from_sensor(rc, PinholeCamera{.width = 640, .height = 480, .fx = 600.0, .fy = 600.0, .cx = 319.5, .cy = 239.5});
   VoxelDownsampleSettings grid;
   grid.voxel_size = 0.001f;
   const PointCloud model = voxel_downsample(sim::sample_surface(washer, 20000, 5), grid).cloud;
