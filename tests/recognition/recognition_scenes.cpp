@@ -18,9 +18,13 @@ PointCloud scan_scene(const TriangleMesh* part, const Isometry3d& T_scene_part, 
     po.T_scene_model = T_scene_part;
     rc.add(*part, po);
   }
+  return scan_from(rc, kSensor, camera);
+}
+
+PointCloud scan_from(const sim::RaycastScene& rc, const Eigen::Vector3d& sensor, const PinholeCamera& camera) {
   Isometry3d T_scene_camera = Isometry3d::Identity();
   T_scene_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
-  T_scene_camera.translation() = kSensor;
+  T_scene_camera.translation() = sensor;
   sim::StructuredLightSettings ss;
   ss.camera = camera;
   return sim::scan_structured_light(rc, T_scene_camera, ss).cloud;

@@ -33,16 +33,6 @@ Isometry3d pose(double x, double y, double z, double yaw) {
   return T;
 }
 
-// Structured-light scan of `rc` straight down from kSensor.
-PointCloud scan_from_sensor(const sim::RaycastScene& rc, const PinholeCamera& camera) {
-  Isometry3d T_scene_camera = Isometry3d::Identity();
-  T_scene_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
-  T_scene_camera.translation() = kSensor;
-  sim::StructuredLightSettings ss;
-  ss.camera = camera;
-  return sim::scan_structured_light(rc, T_scene_camera, ss).cloud;
-}
-
 struct Fixture {
   TriangleMesh box = sim::make_box({0.06, 0.04, 0.03});  // centred on its origin
   PointCloud model;
@@ -60,7 +50,8 @@ struct Fixture {
       o.T_scene_model = truth[i];
       rc.add(box, o);
     }
-    scene = scan_from_sensor(rc, PinholeCamera{.width = 320, .height = 240, .fx = 300.0, .fy = 300.0, .cx = 159.5, .cy = 119.5});
+    scene = test_scenes::scan_from(rc, kSensor,
+                                   PinholeCamera{.width = 320, .height = 240, .fx = 300.0, .fy = 300.0, .cx = 159.5, .cy = 119.5});
   }
   Detection candidate(const Isometry3d& T) const {
     Detection d;
@@ -262,7 +253,8 @@ TEST(HypothesisVerification, WasherWhoseOutlineTheSurfaceContinuesIsNotChosen) {
   part.T_scene_model = truth;
   rc.add(washer, part);
   const PointCloud scene =
-      scan_from_sensor(rc, PinholeCamera{.width = 640, .height = 480, .fx = 600.0, .fy = 600.0, .cx = 319.5, .cy = 239.5});
+      test_scenes::scan_from(rc, kSensor, PinholeCamera{.width = 640, .height = 480, .fx = 600.0, .fy = 600.0, .cx = 319.5,
+                                                        .cy = 239.5});
   VoxelDownsampleSettings grid;
   grid.voxel_size = 0.001f;
   const PointCloud model = voxel_downsample(sim::sample_surface(washer, 20000, 5), grid).cloud;
@@ -270,7 +262,9 @@ TEST(HypothesisVerification, WasherWhoseOutlineTheSurfaceContinuesIsNotChosen) {
   HypothesisVerificationSettings any = settings();
   any.max_flush_outline_share = std::numeric_limits<double>::infinity();
   const auto r = verify_hypotheses(scene, c, {model}, any);
-  auto chosen = [](const std::vector<int>& accepted, int i) { return std::count(accepted.begin(), accepted.end(), i) == 1; };
+  auto chosen = [](const std::vector<int>& accepted, int i) {
+    return std::count(accepted.begin(), accepted.end(), i) == 1;
+  };
   ASSERT_TRUE(chosen(r.accepted, 0));
   ASSERT_TRUE(chosen(r.accepted, 1));  // without the outline test
   ASSERT_GT(r.outline_pixels[0], 20);

@@ -82,7 +82,8 @@ OutlineCount count_outline(const RangeImage& img, const PointCloud& model, const
           bool any = false, all = true;
           for (int k = -c; k <= c; ++k) {
             const int au = pass == 0 ? lu + k : lu, av = pass == 0 ? lv : lv + k;
-            const bool on = au >= 0 && av >= 0 && au < w && av < h && mask[std::size_t(av) * std::size_t(w) + std::size_t(au)];
+            const bool on =
+                au >= 0 && av >= 0 && au < w && av < h && mask[std::size_t(av) * std::size_t(w) + std::size_t(au)];
             any = any || on;
             all = all && on;
           }
@@ -102,7 +103,8 @@ OutlineCount count_outline(const RangeImage& img, const PointCloud& model, const
     for (int lu = 0; lu < w; ++lu) {
       const std::size_t l = std::size_t(lv) * std::size_t(w) + std::size_t(lu);
       const int gu = lu + u0, gv = lv + v0;
-      if (!std::isfinite(depth[l]) || !point[l]->face || gu < 0 || gv < 0 || gu >= img.width || gv >= img.height) continue;
+      if (!std::isfinite(depth[l]) || !point[l]->face || gu < 0 || gv < 0 || gu >= img.width || gv >= img.height)
+        continue;
       const std::size_t g = std::size_t(gv) * std::size_t(img.width) + std::size_t(gu);
       if (!std::isfinite(img.depth[g]) || img.background[g] || std::abs(depth[l] - img.depth[g]) > tol) continue;
       const int gap = s.outline_gap;
@@ -115,7 +117,8 @@ OutlineCount count_outline(const RangeImage& img, const PointCloud& model, const
         // model's normals are blended at its edges, and its depth is off by the pose error).
         const float inside = img.depth[std::size_t(iv) * std::size_t(img.width) + std::size_t(iu)];
         const int li = (lv - gap * d[1]) * w + lu - gap * d[0];
-        if (!std::isfinite(inside) || li < 0 || std::size_t(li) >= depth.size() || !(std::abs(depth[std::size_t(li)] - inside) <= tol))
+        if (!std::isfinite(inside) || li < 0 || std::size_t(li) >= depth.size() ||
+            !(std::abs(depth[std::size_t(li)] - inside) <= tol))
           continue;
         const int qu = gu + gap * d[0], qv = gv + gap * d[1];
         if (qu < 0 || qv < 0 || qu >= img.width || qv >= img.height) continue;
