@@ -84,7 +84,9 @@ GrfModel train_grf_model(const TriangleMesh& mesh_in, const std::string& name, c
   m.centroid = (c / double(m.cloud.size())).cast<float>();
 
   // Faces: normal clusters split by plane offset.
-  const DominantNormalResult rate = dominant_normal_rate(mesh, s.normals);
+  DominantNormalSettings faces_only = s.normals;
+  faces_only.vector_pairs_for_revolution = false;  // a strategy question; training needs the clusters alone
+  const DominantNormalResult rate = dominant_normal_rate(mesh, faces_only);
   m.dominant_normal_rate = rate.rate;
   const std::vector<std::uint32_t> vid = welded_ids(mesh);
   std::vector<GrfFace> faces;

@@ -1,27 +1,19 @@
 // Outline evidence for hypothesis verification (outline_evidence.hpp).
 #include "recognition/internal/outline_evidence.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <limits>
+#include "rpk/core/principal_axes.hpp"
 
 namespace rpk::recognition::internal {
 
 float principal_thickness(const PointCloud& cloud) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : cloud.positions) mean += p.cast<double>();
-  mean /= double(std::max<std::size_t>(1, cloud.size()));
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : cloud.positions) {
-    const Eigen::Vector3d d = p.cast<double>() - mean;
-    cov += d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const PrincipalAxes pa = principal_axes(cloud);
   double thinnest = std::numeric_limits<double>::infinity();
   for (int a = 0; a < 3; ++a) {
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     for (const auto& p : cloud.positions) {
-      const double x = eig.eigenvectors().col(a).dot(p.cast<double>() - mean);
+      const double x = pa.axes.col(a).dot(p.cast<double>() - pa.mean);
       lo = std::min(lo, x), hi = std::max(hi, x);
     }
     thinnest = std::min(thinnest, hi - lo);
@@ -56,8 +48,7 @@ OutlineCount count_outline(const RangeImage& img, const PointCloud& model, const
   const int u0 = int(std::floor(umin - r_max)) - margin, v0 = int(std::floor(vmin - r_max)) - margin;
   const int w = int(std::ceil(umax + r_max)) + margin - u0 + 1, h = int(std::ceil(vmax + r_max)) + margin - v0 + 1;
   if (w <= 0 || h <= 0 || std::size_t(w) * std::size_t(h) > 4000000u) return out;
-  std::vector<float> depth(std::size_t(w) * std::size_t(h), std::numeric_limits<float>::infinity());
-  std::vector<const Drawn*> point(depth.size(), nullptr);
+  std::vector<const Drawn*> point(std::size_t(w) * std::size_t(h), nullptr);  // the nearest drawn point per pixel
   for (const Drawn& d : drawn) {
     const float r = std::max(0.5f, float(s.outline_splat_radius) * spacing * img.f / d.z);
     for (int iv = int(std::floor(d.v - r)); iv <= int(std::floor(d.v + r)); ++iv)
@@ -66,13 +57,13 @@ OutlineCount count_outline(const RangeImage& img, const PointCloud& model, const
         const int lu = iu - u0, lv = iv - v0;
         if (du * du + dv * dv > r * r || lu < 0 || lv < 0 || lu >= w || lv >= h) continue;
         const std::size_t l = std::size_t(lv) * std::size_t(w) + std::size_t(lu);
-        if (d.z < depth[l]) depth[l] = d.z, point[l] = &d;
+        if (!point[l] || d.z < point[l]->z) point[l] = &d;
       }
   }
   // Closing (dilate, then erode, by a square of outline_closing pixels) fills the holes left between sparse or
   // randomly placed points and keeps the outline.
-  std::vector<char> mask(depth.size());
-  for (std::size_t l = 0; l < depth.size(); ++l) mask[l] = std::isfinite(depth[l]);
+  std::vector<char> mask(point.size());
+  for (std::size_t l = 0; l < point.size(); ++l) mask[l] = point[l] != nullptr;
   auto square_filter = [&](bool dilate) {
     const int c = s.outline_closing;
     std::vector<char> tmp(mask.size());
@@ -103,10 +94,9 @@ OutlineCount count_outline(const RangeImage& img, const PointCloud& model, const
     for (int lu = 0; lu < w; ++lu) {
       const std::size_t l = std::size_t(lv) * std::size_t(w) + std::size_t(lu);
       const int gu = lu + u0, gv = lv + v0;
-      if (!std::isfinite(depth[l]) || !point[l]->face || gu < 0 || gv < 0 || gu >= img.width || gv >= img.height)
-        continue;
+      if (!point[l] || !point[l]->face || gu < 0 || gv < 0 || gu >= img.width || gv >= img.height) continue;
       const std::size_t g = std::size_t(gv) * std::size_t(img.width) + std::size_t(gu);
-      if (!std::isfinite(img.depth[g]) || img.background[g] || std::abs(depth[l] - img.depth[g]) > tol) continue;
+      if (!std::isfinite(img.depth[g]) || img.background[g] || std::abs(point[l]->z - img.depth[g]) > tol) continue;
       const int gap = s.outline_gap;
       for (const auto& d : kSteps) {
         bool clear = true;  // nothing drawn up to one pixel past the sample
@@ -117,8 +107,8 @@ OutlineCount count_outline(const RangeImage& img, const PointCloud& model, const
         // model's normals are blended at its edges, and its depth is off by the pose error).
         const float inside = img.depth[std::size_t(iv) * std::size_t(img.width) + std::size_t(iu)];
         const int li = (lv - gap * d[1]) * w + lu - gap * d[0];
-        if (!std::isfinite(inside) || li < 0 || std::size_t(li) >= depth.size() ||
-            !(std::abs(depth[std::size_t(li)] - inside) <= tol))
+        if (!std::isfinite(inside) || li < 0 || std::size_t(li) >= point.size() || !point[std::size_t(li)] ||
+            !(std::abs(point[std::size_t(li)]->z - inside) <= tol))
           continue;
         const int qu = gu + gap * d[0], qv = gv + gap * d[1];
         if (qu < 0 || qv < 0 || qu >= img.width || qv >= img.height) continue;
